@@ -1,0 +1,3 @@
+//! Metrics of sampled time histories: extremes, decay, RMS and differences.
+//!
+//! Knows only time series; nothing about vehicles or models.

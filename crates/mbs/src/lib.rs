@@ -1,0 +1,3 @@
+//! A generic tree-structured rigid multibody engine in joint coordinates.
+
+pub mod ode;

@@ -1,0 +1,124 @@
+//! Project automation, run as `cargo xtask <command>`.
+//!
+//! - `verify`: every check CI runs, in order, stopping at the first failure with the
+//!   command that fixes or explains it. Never rewrites a file.
+//! - `bless`: rewrites the golden files under `fixtures/golden/` from a fresh run of
+//!   the default study, after a human has reviewed the change. insta snapshots are
+//!   reviewed with `cargo insta review` (or accepted with `INSTA_UPDATE=always`).
+
+mod golden;
+mod layering;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("verify") => verify(),
+        Some("bless") => bless(),
+        Some("layering") => layering::check_workspace(&project_root()),
+        _ => {
+            eprintln!(
+                "usage: cargo xtask <verify|bless|layering>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only"
+            );
+            return ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("\nxtask: FAILED: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The workspace root, from this crate's manifest directory.
+pub fn project_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives one level below the workspace root")
+        .to_path_buf()
+}
+
+fn cargo() -> Command {
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(project_root());
+    cmd
+}
+
+/// Runs one step, timing it, and maps a failure to a message with the fix.
+fn step(name: &str, fix: &str, cmd: &mut Command) -> Result<(), String> {
+    println!("xtask: == {name} ==");
+    let start = Instant::now();
+    let status = cmd
+        .status()
+        .map_err(|e| format!("{name}: could not start {cmd:?}: {e}"))?;
+    println!("xtask: {name} took {:.1} s", start.elapsed().as_secs_f64());
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{name} failed. {fix}"))
+    }
+}
+
+fn verify() -> Result<(), String> {
+    let start = Instant::now();
+    step(
+        "1/6 format",
+        "Run `cargo fmt --all` and commit.",
+        cargo().args(["fmt", "--all", "--", "--check"]),
+    )?;
+    step(
+        "2/6 clippy",
+        "Fix the lints above (`cargo clippy --workspace --all-targets -- -D warnings`).",
+        cargo().args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--release",
+            "--",
+            "-D",
+            "warnings",
+        ]),
+    )?;
+    step(
+        "3/6 rustdoc",
+        "Fix the documentation warnings above (`RUSTDOCFLAGS=-Dwarnings cargo doc --workspace --no-deps`).",
+        cargo()
+            .args(["doc", "--workspace", "--no-deps", "--release"])
+            .env("RUSTDOCFLAGS", "-D warnings"),
+    )?;
+    // Tests run in release: the same artefacts then serve the study run below, and
+    // the numerical tests are fast. `INSTA_UPDATE=no` makes a changed snapshot a
+    // failure and never writes `.snap.new` files; `INSTA_FORCE_PASS` is cleared.
+    step(
+        "4/6 tests",
+        "A test failed. If it is a snapshot (`insta`), review it with `cargo insta review` \
+         and commit the accepted `.snap` only if the change is intended.",
+        cargo()
+            .args(["test", "--workspace", "--release"])
+            .env("INSTA_UPDATE", "no")
+            .env_remove("INSTA_FORCE_PASS"),
+    )?;
+    println!("xtask: == 5/6 layering ==");
+    layering::check_workspace(&project_root())?;
+    println!("xtask: == 6/6 golden study ==");
+    golden::verify_study(&project_root())?;
+    println!(
+        "xtask: verify passed in {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn bless() -> Result<(), String> {
+    golden::bless_study(&project_root())?;
+    println!(
+        "xtask: golden files rewritten. Review `git diff fixtures/golden` before committing; \
+         insta snapshots: `cargo insta review`."
+    );
+    Ok(())
+}
