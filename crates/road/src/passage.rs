@@ -1,0 +1,432 @@
+//! Passages: a track driven with a longitudinal motion by a set of tyres, and the
+//! kinematic excitation h_w(t), ḣ_w(t), ḧ_w(t) under each tyre (the paper's eq. 20).
+//!
+//! The front axle moves as x_f(t) = x0 + v0·t + a·t²/2. A tyre `offset` m behind the
+//! front axle is at x_w(t) = x_f(t) − offset on the road, so by the chain rule
+//!
+//! ```text
+//! h_w = h(x_w),   ḣ_w = ẋ·h'(x_w),   ḧ_w = ẋ²·h''(x_w) + ẍ·h'(x_w).
+//! ```
+//!
+//! **Braking to a stop.** With a < 0 the vehicle stops at t_s = −v0/a. It does not
+//! reverse: for t ≥ t_s it stands at x_f(t_s) with ẋ = ẍ = 0 (the motion is clamped,
+//! not an error). Symmetrically, with a > 0 the vehicle stood at rest at the parabola's
+//! vertex for t < −v0/a. Times where the tyre is on a non-flat road and ẍ jumps
+//! (start, stop) are breakpoints too.
+//!
+//! **Lookup.** For each tyre, [`Passage::new`] keeps only the profiles covering the
+//! tyre's y, cuts the road at every support end into elementary intervals and stores
+//! for each interval the profiles active on it (compressed rows). An evaluation is a
+//! binary search over the interval ends plus the sum of the active profiles:
+//! O(log n + k) for n profiles of which k overlap at that point. Memory is
+//! O(Σ intervals × overlap): linear for the usual sparse obstacles, quadratic only if
+//! very many long profiles all overlap each other.
+
+use crate::error::{RoadError, finite, non_negative};
+use crate::profile::{Profile, ProfileSample};
+use crate::track::Track;
+
+/// Longitudinal motion of the front axle: x_front(t) = x0 + v0·t + a·t²/2
+/// (m, m/s, m/s²), v0 > 0; see the module docs for braking to a stop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Front-axle road position at t = 0 (m).
+    pub x0: f64,
+    /// Speed at t = 0 (m/s), > 0.
+    pub v0: f64,
+    /// Constant acceleration (m/s²), any finite value; < 0 brakes to a stop.
+    pub accel: f64,
+}
+
+impl Motion {
+    /// Constant speed `v` (m/s, > 0) from x0 = 0.
+    pub fn constant(v: f64) -> Result<Motion, RoadError> {
+        Motion::new(0.0, v, 0.0)
+    }
+
+    /// Constant speed `v_kmh` (km/h, > 0) from x0 = 0.
+    pub fn constant_kmh(v_kmh: f64) -> Result<Motion, RoadError> {
+        Motion::new(0.0, v_kmh / 3.6, 0.0)
+    }
+
+    /// General motion, checked: x0 and accel finite, v0 finite and > 0.
+    pub fn new(x0: f64, v0: f64, accel: f64) -> Result<Motion, RoadError> {
+        let m = Motion { x0, v0, accel };
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Check the fields (paths `motion.x0`, `motion.v0`, `motion.accel`).
+    pub fn validate(&self) -> Result<(), RoadError> {
+        finite("motion", "x0", self.x0)?;
+        finite("motion", "accel", self.accel)?;
+        finite("motion", "v0", self.v0)?;
+        if self.v0 <= 0.0 {
+            return Err(RoadError::invalid(
+                "motion.v0",
+                format!(
+                    "{} m/s: the speed must be positive (the vehicle drives forward)",
+                    self.v0
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Time interval [t_lo, t_hi) during which the vehicle moves (ẋ > 0):
+    /// (−∞, ∞) for a = 0, (−∞, −v0/a) when braking, [−v0/a, ∞) when accelerating.
+    #[must_use]
+    pub fn moving_interval(&self) -> (f64, f64) {
+        let a = self.accel;
+        if a > 0.0 {
+            (-self.v0 / a, f64::INFINITY)
+        } else if a < 0.0 {
+            (f64::NEG_INFINITY, -self.v0 / a)
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        }
+    }
+
+    /// Front-axle position (m), speed (m/s) and acceleration (m/s²) at time t (s),
+    /// clamped to rest outside the moving interval (right-continuous at its ends).
+    #[inline]
+    #[must_use]
+    pub fn state(&self, t: f64) -> (f64, f64, f64) {
+        if self.accel == 0.0 {
+            return (self.x0 + self.v0 * t, self.v0, 0.0);
+        }
+        let (lo, hi) = self.moving_interval();
+        if t >= lo && t < hi {
+            (
+                self.x0 + t * (self.v0 + 0.5 * self.accel * t),
+                self.v0 + self.accel * t,
+                self.accel,
+            )
+        } else {
+            let tc = t.clamp(lo, hi);
+            (self.x0 + tc * (self.v0 + 0.5 * self.accel * tc), 0.0, 0.0)
+        }
+    }
+
+    /// The time (s) at which the front axle is at road position `x` (m): −∞ if it
+    /// has always been beyond x (accelerating from rest beyond it), +∞ if it never gets
+    /// there (stops before it).
+    #[must_use]
+    pub fn time_at(&self, x: f64) -> f64 {
+        let d = x - self.x0;
+        let a = self.accel;
+        if a == 0.0 {
+            return d / self.v0;
+        }
+        let disc = self.v0 * self.v0 + 2.0 * a * d;
+        if disc < 0.0 {
+            // Out of reach: behind the start (a > 0) or beyond the stop (a < 0).
+            return if a > 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            };
+        }
+        // Root of a/2·τ² + v0·τ − d = 0 on the forward branch, in the form that does
+        // not cancel for small a.
+        2.0 * d / (self.v0 + disc.sqrt())
+    }
+}
+
+/// A tyre: `offset` m behind the front axle (≥ 0; front tyres 0, rear 5.70),
+/// lateral position y (m, +left).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tyre {
+    /// A name for reports (the trolleybus uses "1", "2", "31", "32", "41", "42").
+    pub name: String,
+    /// Distance behind the front axle (m), ≥ 0.
+    pub offset: f64,
+    /// Lateral position (m, +left).
+    pub y: f64,
+}
+
+impl Tyre {
+    /// A tyre named `name`, `offset` m behind the front axle, at lateral position `y` m.
+    #[must_use]
+    pub fn new(name: impl Into<String>, offset: f64, y: f64) -> Tyre {
+        Tyre {
+            name: name.into(),
+            offset,
+            y,
+        }
+    }
+}
+
+/// Kinematic excitation of one tyre: h (m), hd = ḣ (m/s), hdd = ḧ (m/s²).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Excitation {
+    /// Road height under the tyre (m, positive up).
+    pub h: f64,
+    /// Its time derivative (m/s).
+    pub hd: f64,
+    /// Its second time derivative (m/s²).
+    pub hdd: f64,
+}
+
+/// Per-tyre lookup structure (see the module docs).
+#[derive(Debug, Clone)]
+struct TyreIndex {
+    /// Sorted finite support ends of the covering profiles (road x, m).
+    edges: Vec<f64>,
+    /// `active[start[k]..start[k + 1]]` are the profiles active on
+    /// [edges[k], edges[k + 1]) (the last interval runs to +∞).
+    start: Vec<u32>,
+    active: Vec<u32>,
+    breakpoints: Vec<f64>,
+    support_times: Vec<(f64, f64)>,
+}
+
+/// A track driven with a motion by a set of tyres.
+#[derive(Debug, Clone)]
+pub struct Passage {
+    track: Track,
+    motion: Motion,
+    tyres: Vec<Tyre>,
+    index: Vec<TyreIndex>,
+}
+
+/// Breakpoint times closer than this (s) are merged.
+const TIME_DEDUP: f64 = 1e-12;
+
+impl Passage {
+    /// Check track, motion and tyres and build each tyre's lookup structure.
+    pub fn new(track: Track, motion: Motion, tyres: Vec<Tyre>) -> Result<Passage, RoadError> {
+        track.validate()?;
+        motion.validate()?;
+        if track.obstacles.len() > u32::MAX as usize {
+            return Err(RoadError::invalid("obstacles", "more than 2³² obstacles"));
+        }
+        for (i, t) in tyres.iter().enumerate() {
+            let p = format!("tyres[{i}]");
+            non_negative(&p, "offset", t.offset, "m")?;
+            finite(&p, "y", t.y)?;
+        }
+        let index = tyres
+            .iter()
+            .map(|t| build_index(&track, &motion, t))
+            .collect();
+        Ok(Passage {
+            track,
+            motion,
+            tyres,
+            index,
+        })
+    }
+
+    /// The tyres, in the order given to [`Passage::new`].
+    #[must_use]
+    pub fn tyres(&self) -> &[Tyre] {
+        &self.tyres
+    }
+
+    /// Index of the tyre called `name`.
+    #[must_use]
+    pub fn tyre_index(&self, name: &str) -> Option<usize> {
+        self.tyres.iter().position(|t| t.name == name)
+    }
+
+    /// The track.
+    #[must_use]
+    pub fn track(&self) -> &Track {
+        &self.track
+    }
+
+    /// The motion.
+    #[must_use]
+    pub fn motion(&self) -> &Motion {
+        &self.motion
+    }
+
+    /// Road height and x-derivatives under tyre `i` at road position `x` (m).
+    ///
+    /// # Panics
+    /// If `i >= self.tyres().len()`.
+    #[inline]
+    #[must_use]
+    pub fn profile_at(&self, i: usize, x: f64) -> ProfileSample {
+        let ix = &self.index[i];
+        let k = ix.edges.partition_point(|&e| e <= x);
+        if k == 0 {
+            return ProfileSample::FLAT;
+        }
+        let k = k - 1;
+        let (a, b) = (ix.start[k] as usize, ix.start[k + 1] as usize);
+        let mut s = ProfileSample::FLAT;
+        for &j in &ix.active[a..b] {
+            let p = &self.track.obstacles[j as usize];
+            s += p.shape.sample(x - p.x);
+        }
+        s
+    }
+
+    /// h, ḣ = ẋ·h', ḧ = ẋ²·h'' + ẍ·h' of tyre `i` at time t (s). O(log n) in the
+    /// number of profiles. Right-continuous at breakpoints.
+    ///
+    /// # Panics
+    /// If `i >= self.tyres().len()`.
+    #[inline]
+    #[must_use]
+    pub fn excitation(&self, i: usize, t: f64) -> Excitation {
+        let (xf, v, a) = self.motion.state(t);
+        let s = self.profile_at(i, xf - self.tyres[i].offset);
+        Excitation {
+            h: s.h,
+            hd: v * s.dh,
+            hdd: v * v * s.ddh + a * s.dh,
+        }
+    }
+
+    /// The excitation of every tyre at time t (s), written into `out` (its length must
+    /// be at least the number of tyres; extra entries are left alone).
+    pub fn excitations_into(&self, t: f64, out: &mut [Excitation]) {
+        for (i, o) in out.iter_mut().enumerate().take(self.tyres.len()) {
+            *o = self.excitation(i, t);
+        }
+    }
+
+    /// Sorted, de-duplicated times (s) where h, ḣ or ḧ of tyre i jumps (finite only).
+    ///
+    /// # Panics
+    /// If `i >= self.tyres().len()`.
+    #[must_use]
+    pub fn breakpoints(&self, i: usize) -> &[f64] {
+        &self.index[i].breakpoints
+    }
+
+    /// Breakpoints of all tyres merged, sorted, de-duplicated (within 1e-12 s).
+    #[must_use]
+    pub fn all_breakpoints(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self
+            .index
+            .iter()
+            .flat_map(|ix| ix.breakpoints.iter().copied())
+            .collect();
+        sort_dedup(&mut v);
+        v
+    }
+
+    /// Disjoint sorted time intervals [t0, t1] (s) during which tyre i is on a
+    /// non-flat part of the road; outside them its h = ḣ = ḧ = 0 exactly. Bounds may be
+    /// ±∞ (a step stays non-flat for ever; a vehicle that stops on a bump stays there).
+    ///
+    /// # Panics
+    /// If `i >= self.tyres().len()`.
+    #[must_use]
+    pub fn support_times(&self, i: usize) -> &[(f64, f64)] {
+        &self.index[i].support_times
+    }
+}
+
+fn sort_dedup(v: &mut Vec<f64>) {
+    v.sort_by(f64::total_cmp);
+    v.dedup_by(|b, a| (*b - *a).abs() <= TIME_DEDUP);
+}
+
+fn build_index(track: &Track, motion: &Motion, tyre: &Tyre) -> TyreIndex {
+    let covering: Vec<(u32, f64, f64)> = track
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.lateral.covers(tyre.y))
+        .map(|(j, p)| {
+            let (s, e) = p.road_support();
+            (j as u32, s, e)
+        })
+        .collect();
+
+    // Elementary intervals between all finite support ends.
+    let mut edges: Vec<f64> = covering
+        .iter()
+        .flat_map(|&(_, s, e)| [s, e])
+        .filter(|x| x.is_finite())
+        .collect();
+    edges.sort_by(f64::total_cmp);
+    edges.dedup();
+    let m = edges.len();
+    let pos = |x: f64| {
+        if x.is_finite() {
+            edges.partition_point(|&e| e < x)
+        } else {
+            m
+        }
+    };
+    // Count, then fill (compressed rows).
+    let mut count = vec![0u32; m + 1];
+    for &(_, s, e) in &covering {
+        for k in pos(s)..pos(e) {
+            count[k] += 1;
+        }
+    }
+    let mut start = vec![0u32; m + 1];
+    for k in 0..m {
+        start[k + 1] = start[k] + count[k];
+    }
+    let mut fill = start.clone();
+    let mut active = vec![0u32; start[m] as usize];
+    for &(j, s, e) in &covering {
+        for k in pos(s)..pos(e) {
+            active[fill[k] as usize] = j;
+            fill[k] += 1;
+        }
+    }
+
+    // Breakpoint times: every profile breakpoint, plus the motion's start/stop when the
+    // tyre stands on a slope then (ẍ·h' jumps).
+    let mut breakpoints = Vec::new();
+    for &(j, _, _) in &covering {
+        let p = &track.obstacles[j as usize];
+        for u in p.shape.breakpoints() {
+            let t = motion.time_at(p.x + u + tyre.offset);
+            if t.is_finite() {
+                breakpoints.push(t);
+            }
+        }
+    }
+    let (lo, hi) = motion.moving_interval();
+    for t in [lo, hi] {
+        if t.is_finite() {
+            let x = motion.state(t).0 - tyre.offset;
+            if covering.iter().any(|&(_, s, e)| s <= x && x < e) {
+                breakpoints.push(t);
+            }
+        }
+    }
+    sort_dedup(&mut breakpoints);
+
+    // Support intervals in time, merged.
+    let mut iv: Vec<(f64, f64)> = covering
+        .iter()
+        .map(|&(_, s, e)| {
+            (
+                motion.time_at(s + tyre.offset),
+                if e.is_finite() {
+                    motion.time_at(e + tyre.offset)
+                } else {
+                    f64::INFINITY
+                },
+            )
+        })
+        .filter(|&(a, b)| a < b)
+        .collect();
+    iv.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut support_times: Vec<(f64, f64)> = Vec::with_capacity(iv.len());
+    for (a, b) in iv {
+        match support_times.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => support_times.push((a, b)),
+        }
+    }
+
+    TyreIndex {
+        edges,
+        start,
+        active,
+        breakpoints,
+        support_times,
+    }
+}
