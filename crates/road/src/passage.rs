@@ -351,6 +351,8 @@ fn build_index(track: &Track, motion: &Motion, tyre: &Tyre) -> TyreIndex {
     let pos = |x: f64| {
         if x.is_finite() {
             edges.partition_point(|&e| e < x)
+        } else if x < 0.0 {
+            0
         } else {
             m
         }

@@ -341,6 +341,14 @@ impl Shape {
             Shape::Tabulated(ref t) => t.validate(path)?,
             Shape::RandomIso8608(ref r) => r.params().validate(path)?,
         }
+        // Valid fields can still add up to a support that overflows f64.
+        let (a, b) = self.support();
+        if !a.is_finite() || !(b.is_finite() || matches!(self, Shape::Step { .. })) {
+            return Err(RoadError::invalid(
+                path,
+                format!("the support [{a}, {b}] m is not finite"),
+            ));
+        }
         Ok(())
     }
 }

@@ -195,6 +195,13 @@ impl Track {
             finite(&path, "x", o.x)?;
             o.lateral.validate(&join(&path, "lateral"))?;
             o.shape.validate(&path)?;
+            let (a, b) = o.road_support();
+            if !a.is_finite() || (b.is_infinite() && !matches!(o.shape, Shape::Step { .. })) {
+                return Err(RoadError::invalid(
+                    join(&path, "x"),
+                    format!("{} m puts the support outside the finite numbers", o.x),
+                ));
+            }
         }
         Ok(())
     }
