@@ -1,2 +1,309 @@
-//! Time integration of ordinary differential equations: adaptive explicit and
-//! implicit Runge–Kutta methods with dense output and event location.
+//! Time integration of ordinary differential equations `y' = f(t, y)`:
+//! adaptive explicit and implicit Runge–Kutta methods with dense output,
+//! event location and discontinuity breakpoints.
+//!
+//! This module is generic: it knows nothing of bodies. A model implements
+//! [`OdeSystem`] and calls [`integrate`].
+//!
+//! # Methods
+//! * [`Method::Dopri5`] — Dormand–Prince 5(4) (Hairer, Nørsett & Wanner,
+//!   *Solving ODEs I*, §II.5): 7 stages, FSAL (6 new right-hand sides per
+//!   step), error estimated by the embedded 4th-order solution, Hairer's PI
+//!   step-size controller (β = 0.04), automatic initial step, 4th-order
+//!   continuous extension (Dormand–Prince dense output). For non-stiff
+//!   problems; its stability region limits `h·|λ| ≲ 3.3`.
+//! * [`Method::Esdirk`] — Kennedy & Carpenter's ESDIRK4(3)6L\[2\]SA (the
+//!   implicit half of ARK4(3)6L\[2\]SA, *Appl. Numer. Math.* 44, 2003):
+//!   6 stages, explicit first stage, `γ = 1/4`, stiffly accurate and
+//!   L-stable, 4th order with an embedded 3rd-order error estimate and a
+//!   3rd-order dense output. Each implicit stage solves
+//!   `z − hγ f(t + c_i h, z) = ψ_i` by modified Newton with the matrix
+//!   `I − hγJ`: the Jacobian `J` is kept across steps until Newton converges
+//!   slowly or fails, and the LU factors are kept while `h` is unchanged (a
+//!   proposed growth by less than 20 % is declined to keep them). A step
+//!   whose Newton iteration diverges is retried with a fresh Jacobian, then
+//!   with a quarter of the step. The error estimate is filtered by
+//!   `(I − hγJ)⁻¹` (Shampine's device, as in Radau5) so that stiff,
+//!   strongly damped components do not dictate the step.
+//!
+//! # Error control
+//! With the weights `sc_i = atol + rtol·max(|y_i(t)|, |y_i(t+h)|)` a step
+//! is accepted when the weighted RMS norm of the local error estimate is
+//! ≤ 1.
+//!
+//! # Events
+//! After every accepted step the integrator evaluates the system's event
+//! functions `g_i` at the step end. A sign change (from `< 0` to `≥ 0`,
+//! direction +1, or from `> 0` to `≤ 0`, direction −1) is located on the
+//! dense output by the Illinois variant of regula falsi to a bracket of
+//! width `|Δt| ≤ 1e-12·max(1, |t|)` s; the reported time is the bracket end
+//! on the new side of zero. The earliest root of all event functions wins;
+//! outputs up to it are written, [`OdeSystem::on_event`] is called and the
+//! integrator restarts there (FSAL derivative and step history are reset;
+//! the implicit method also refreshes its Jacobian). Two sign changes of
+//! the same `g_i` within one step are not seen.
+//!
+//! # Breakpoints
+//! Times where `f` is discontinuous in `t` (road-profile edges). No step
+//! crosses one: the step that reaches it lands on it exactly and the
+//! integrator restarts there. `f` is never evaluated exactly at a
+//! breakpoint `t_b`: a stage that falls on it from the left is evaluated at
+//! `t_b − δ` and the restart derivative at `t_b + δ`, with
+//! `δ = 256·ε·max(1, |t_b|)` (≈ 5.7e-14 s for `t_b ≤ 1`), so piecewise
+//! definitions see the side they belong to even after the rounding of
+//! `t_b = x_b / v`.
+//!
+//! # Output
+//! `y` and `y'` at the requested times only, from the dense output of the
+//! step that contains each time (never by stepping onto output times).
+//!
+//! # Allocation
+//! All work vectors are allocated once per call of [`integrate`]; a step
+//! allocates nothing. The default finite-difference Jacobian allocates three
+//! vectors per Jacobian evaluation (rare events, not steps); the solution
+//! allocates its output vectors, one pair per output time.
+//!
+//! ```
+//! use mbs::ode::{integrate, Method, OdeSystem, Options};
+//!
+//! /// y' = −y, y(0) = 1.
+//! struct Decay;
+//! impl OdeSystem for Decay {
+//!     fn dim(&self) -> usize { 1 }
+//!     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+//!         dy[0] = -y[0];
+//!         Ok(())
+//!     }
+//! }
+//!
+//! for method in [Method::Dopri5, Method::Esdirk] {
+//!     let opts = Options { method, rtol: 1e-8, atol: 1e-12, ..Options::default() };
+//!     let sol = integrate(&mut Decay, 0.0, &[1.0], &[0.5, 1.0], &[], &opts).unwrap();
+//!     // Tolerance: 1e-8 relative requested, global error a few times that.
+//!     assert!((sol.y[1][0] - (-1.0f64).exp()).abs() < 1e-7);
+//!     assert!((sol.dy[1][0] + (-1.0f64).exp()).abs() < 1e-7);
+//! }
+//! ```
+
+mod common;
+mod dopri5;
+mod driver;
+mod error;
+mod esdirk;
+mod lu;
+
+pub use error::OdeError;
+
+use nalgebra::DMatrix;
+
+/// A first-order system `y' = f(t, y)` of dimension [`OdeSystem::dim`].
+///
+/// Units are the caller's; the integrator only needs `t` in the same unit as
+/// the output times and tolerances consistent with `y`.
+pub trait OdeSystem {
+    /// Dimension of `y`.
+    fn dim(&self) -> usize;
+
+    /// Writes `f(t, y)` into `dy` (both of length [`OdeSystem::dim`]).
+    /// An `Err` aborts the integration with [`OdeError::System`].
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String>;
+
+    /// Writes `∂f/∂y` at `(t, y)` into `jac` (`dim × dim`, already sized).
+    /// Only the implicit method calls it. The default uses forward
+    /// differences ([`finite_difference_jacobian`]: `dim + 1` calls of
+    /// [`OdeSystem::rhs`]).
+    fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut DMatrix<f64>) -> Result<(), String> {
+        finite_difference_jacobian(self, t, y, jac)
+    }
+
+    /// Number of event functions (zero crossings to locate). Default 0.
+    fn n_events(&self) -> usize {
+        0
+    }
+
+    /// Writes the event function values `g_i(t, y)` into `g` (length
+    /// [`OdeSystem::n_events`]); each must be continuous in `(t, y)` between
+    /// events.
+    fn events(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
+
+    /// Called when event `i` has been located at `(t, y)`, with `dir` = +1
+    /// when `g_i` rose through 0 and −1 when it fell. The system may switch
+    /// an internal mode (tyre in contact / airborne) and modify `y` (an
+    /// impact law); the integrator restarts from the returned state.
+    fn on_event(&mut self, _t: f64, _y: &mut [f64], _i: usize, _dir: i8) -> EventAction {
+        EventAction::Continue
+    }
+}
+
+/// What to do after an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventAction {
+    /// Restart the integrator at the event and go on.
+    Continue,
+    /// End the integration at the event ([`Solution`] holds the outputs up
+    /// to and including the event time).
+    Stop,
+}
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Method {
+    /// Dormand–Prince 5(4), explicit, with 4th-order dense output.
+    #[default]
+    Dopri5,
+    /// Kennedy–Carpenter ESDIRK4(3)6L\[2\]SA, implicit, L-stable, with
+    /// 3rd-order dense output and modified Newton.
+    Esdirk,
+}
+
+/// Integrator options. Times in the unit of `t` (s for the models here).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// The method.
+    pub method: Method,
+    /// Relative tolerance, > 0 (and ≥ 1e-15: below that no double-precision
+    /// method can deliver).
+    pub rtol: f64,
+    /// Absolute tolerance, > 0, in the unit of `y`.
+    pub atol: f64,
+    /// Initial step (> 0); `None`: Hairer's automatic estimate.
+    pub h0: Option<f64>,
+    /// Largest step, > 0 (may be infinite).
+    pub h_max: f64,
+    /// Smallest step, ≥ 0; a smaller proposal raises
+    /// [`OdeError::StepSizeTooSmall`]. 0: only the 16-ulp-of-`t` floor.
+    pub h_min: f64,
+    /// Largest number of attempted (accepted + rejected) steps, > 0.
+    pub max_steps: usize,
+}
+
+impl Default for Options {
+    /// Dopri5, rtol 1e-6, atol 1e-9, automatic h0, no h_max, no h_min,
+    /// 1 000 000 steps.
+    fn default() -> Self {
+        Self {
+            method: Method::Dopri5,
+            rtol: 1e-6,
+            atol: 1e-9,
+            h0: None,
+            h_max: f64::INFINITY,
+            h_min: 0.0,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+/// The result of [`integrate`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Solution {
+    /// Output times (the requested ones, up to a `Stop` event).
+    pub t: Vec<f64>,
+    /// `y[k]` is the state at `t[k]`.
+    pub y: Vec<Vec<f64>>,
+    /// `dy[k]` is `y'` at `t[k]` (from the dense output's derivative).
+    pub dy: Vec<Vec<f64>>,
+    /// Located events, in time order.
+    pub events: Vec<EventRecord>,
+    /// Work statistics.
+    pub stats: Stats,
+}
+
+/// One located event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventRecord {
+    /// Event time (the end of the located bracket on the new side of zero).
+    pub t: f64,
+    /// Index of the event function.
+    pub index: usize,
+    /// +1: `g` rose through 0; −1: it fell.
+    pub direction: i8,
+    /// State at the event after [`OdeSystem::on_event`] (the restart state).
+    pub y: Vec<f64>,
+}
+
+/// Work statistics of one [`integrate`] call.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (error too large, Newton failure or non-finite trial).
+    pub rejected: usize,
+    /// Calls of [`OdeSystem::rhs`] made by the integrator itself (those
+    /// inside a finite-difference Jacobian are not counted here: each
+    /// Jacobian costs `dim + 1` more with the default implementation).
+    pub rhs_evals: usize,
+    /// Calls of [`OdeSystem::jacobian`].
+    pub jacobian_evals: usize,
+    /// LU factorisations of the Newton matrix.
+    pub lu_decompositions: usize,
+    /// Located events.
+    pub events: usize,
+    /// Breakpoints landed on.
+    pub breakpoints: usize,
+    /// Newton iterations (implicit method).
+    pub newton_iterations: usize,
+    /// Newton iterations that diverged or converged too slowly.
+    pub newton_failures: usize,
+}
+
+/// Integrates `y' = f(t, y)` from `(t0, y0)` and reports `y` and `y'` at
+/// every `output_times` (sorted non-decreasing, all ≥ `t0`) by dense output.
+///
+/// `breakpoints` (sorted non-decreasing) are times where `f` is
+/// discontinuous in `t`: no step crosses one; those ≤ `t0` or beyond the last
+/// output time are ignored. The integration ends at the last output time, or
+/// at a [`EventAction::Stop`] event.
+///
+/// # Errors
+/// [`OdeError::InvalidOptions`] for bad options or arguments (wrong `y0`
+/// length, unsorted or non-finite times), [`OdeError::NonFinite`] for a
+/// non-finite `y0` or state, and the integration failures of [`OdeError`].
+pub fn integrate<S: OdeSystem>(
+    sys: &mut S,
+    t0: f64,
+    y0: &[f64],
+    output_times: &[f64],
+    breakpoints: &[f64],
+    opts: &Options,
+) -> Result<Solution, OdeError> {
+    driver::integrate(sys, t0, y0, output_times, breakpoints, opts)
+}
+
+/// Forward-difference Jacobian `∂f/∂y` of `sys` at `(t, y)` into `jac`
+/// (resized to `dim × dim` if needed): column `j` is
+/// `(f(t, y + δ_j e_j) − f(t, y)) / δ_j` with
+/// `δ_j = √(ε·max(1e-5, |y_j|))` (Hairer's choice in Radau5), `dim + 1`
+/// calls of [`OdeSystem::rhs`].
+///
+/// # Errors
+/// The system's own error message.
+pub fn finite_difference_jacobian<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    jac: &mut DMatrix<f64>,
+) -> Result<(), String> {
+    let n = y.len();
+    if jac.nrows() != n || jac.ncols() != n {
+        *jac = DMatrix::zeros(n, n);
+    }
+    let mut f0 = vec![0.0; n];
+    let mut f1 = vec![0.0; n];
+    let mut yp = y.to_vec();
+    sys.rhs(t, y, &mut f0)?;
+    for j in 0..n {
+        let yj = y[j];
+        let delta = (f64::EPSILON * yj.abs().max(1e-5)).sqrt();
+        yp[j] = yj + delta;
+        // The step actually taken, exactly representable.
+        let delta = yp[j] - yj;
+        sys.rhs(t, &yp, &mut f1)?;
+        yp[j] = yj;
+        let inv = 1.0 / delta;
+        for (dst, (a, b)) in jac.column_mut(j).iter_mut().zip(f1.iter().zip(&f0)) {
+            *dst = (a - b) * inv;
+        }
+    }
+    Ok(())
+}

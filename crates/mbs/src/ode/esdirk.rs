@@ -1,0 +1,537 @@
+//! Kennedy & Carpenter's ESDIRK4(3)6L\[2\]SA with modified Newton.
+//!
+//! Stages (`γ = 1/4`, `c = (0, 1/2, 83/250, 31/50, 17/20, 1)`):
+//! `k_1 = f(t, y)` (FSAL: the previous step's last stage), then for
+//! `i = 2..6` the implicit equation
+//! `z_i = ψ_i + hγ f(t + c_i h, z_i)`, `ψ_i = y + h Σ_{j<i} a_ij k_j`,
+//! solved by modified Newton, `(I − hγJ) Δ = ψ_i + hγ f(z) − z`, with
+//! `k_i = (z_i − ψ_i)/(hγ)` (not `f(z_i)`, which would amplify the Newton
+//! residual by the stiffness). Stiffly accurate: `y_new = z_6`.
+//! Error estimate `(I − hγJ)⁻¹ h Σ (b_i − b̂_i) k_i` with the embedded
+//! 3rd-order weights `b̂`; controller `h_new = h·clamp(0.9·err^(−1/4), 0.2, 5)`.
+//! Dense output `y(t + θh) = y + h Σ b*_i(θ) k_i`,
+//! `b*_i(θ) = Σ_{j=1..3} b*_ij θ^j` (3rd order, `b*(1) = b`).
+//!
+//! Newton convergence (Hairer & Wanner, *Solving ODEs II*, §IV.8): with the
+//! contraction `θ_k = ‖Δ_k‖/‖Δ_{k−1}‖` and `η = θ/(1−θ)` (from the previous
+//! solve for the first iteration, `η = max(η_old, ε)^0.8`), the iteration
+//! stops when `η‖Δ‖ ≤ 0.03` in the error-weighted norm, and fails when
+//! `θ ≥ 0.99` or when `θ^(7−k)/(1−θ)·‖Δ‖` predicts no convergence within 7
+//! iterations.
+
+use super::common::{self, Restart, Stepper, clip_to_limit, h_floor, sys_err};
+use super::lu::Lu;
+use super::{OdeError, OdeSystem, Options, Stats};
+use nalgebra::DMatrix;
+
+const GAMMA: f64 = 0.25;
+pub(crate) const C: [f64; 6] = [0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0];
+pub(crate) const A: [[f64; 6]; 6] = [
+    [0.0; 6],
+    [0.25, 0.25, 0.0, 0.0, 0.0, 0.0],
+    [8611.0 / 62500.0, -1743.0 / 31250.0, 0.25, 0.0, 0.0, 0.0],
+    [
+        5012029.0 / 34652500.0,
+        -654441.0 / 2922500.0,
+        174375.0 / 388108.0,
+        0.25,
+        0.0,
+        0.0,
+    ],
+    [
+        15267082809.0 / 155376265600.0,
+        -71443401.0 / 120774400.0,
+        730878875.0 / 902184768.0,
+        2285395.0 / 8070912.0,
+        0.25,
+        0.0,
+    ],
+    [
+        82889.0 / 524892.0,
+        0.0,
+        15625.0 / 83664.0,
+        69875.0 / 102672.0,
+        -2260.0 / 8211.0,
+        0.25,
+    ],
+];
+/// Embedded 3rd-order weights.
+pub(crate) const BHAT: [f64; 6] = [
+    4586570599.0 / 29645900160.0,
+    0.0,
+    178811875.0 / 945068544.0,
+    814220225.0 / 1159782912.0,
+    -3700637.0 / 11593932.0,
+    61727.0 / 225920.0,
+];
+/// Dense output `b*_ij`, `b*_i(θ) = Σ_j B_STAR[i][j] θ^(j+1)`.
+pub(crate) const B_STAR: [[f64; 3]; 6] = [
+    [
+        6943876665148.0 / 7220017795957.0,
+        -54480133.0 / 30881146.0,
+        6818779379841.0 / 7100303317025.0,
+    ],
+    [0.0, 0.0, 0.0],
+    [
+        7640104374378.0 / 9702883013639.0,
+        -11436875.0 / 14766696.0,
+        2173542590792.0 / 12501825683035.0,
+    ],
+    [
+        -20649996744609.0 / 7521556579894.0,
+        174696575.0 / 18121608.0,
+        -31592104683404.0 / 5083833661969.0,
+    ],
+    [
+        8854892464581.0 / 2390941311638.0,
+        -12120380.0 / 966161.0,
+        61146701046299.0 / 7138195549469.0,
+    ],
+    [
+        -11397109935349.0 / 6675773540249.0,
+        3843.0 / 706.0,
+        -17219254887155.0 / 4939391667607.0,
+    ],
+];
+
+/// Newton stopping threshold in the error-weighted norm.
+const NEWTON_TOL: f64 = 0.03;
+/// Newton iterations per stage before giving up.
+const NEWTON_MAX_IT: usize = 7;
+/// A step whose Newton contraction exceeded this refreshes `J` before the
+/// next step.
+const THETA_REFRESH: f64 = 0.3;
+/// Step growth declined (to keep the LU factors) below this ratio.
+const KEEP_H_RATIO: f64 = 1.2;
+const SAFE: f64 = 0.9;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 5.0;
+
+/// ESDIRK state and work vectors.
+pub(crate) struct Esdirk {
+    opts: Options,
+    t: f64,
+    t_prev: f64,
+    /// Time at which `f_cur` and `J` are evaluated for the current state.
+    t_f: f64,
+    h_next: f64,
+    y: Vec<f64>,
+    y_prev: Vec<f64>,
+    f_cur: Vec<f64>,
+    k: [Vec<f64>; 6],
+    psi: Vec<f64>,
+    z: Vec<f64>,
+    del: Vec<f64>,
+    fz: Vec<f64>,
+    sk: Vec<f64>,
+    jac: DMatrix<f64>,
+    lu: Lu,
+    /// Step size of the current LU factors (NaN: none).
+    lu_h: f64,
+    /// `J` was evaluated at the current state.
+    jac_fresh: bool,
+    /// Evaluate `J` before the next attempt.
+    need_jac: bool,
+    eta: f64,
+    theta_max: f64,
+}
+
+impl Esdirk {
+    pub(crate) fn new(n: usize, opts: &Options) -> Self {
+        let v = || vec![0.0; n];
+        Self {
+            opts: *opts,
+            t: 0.0,
+            t_prev: 0.0,
+            t_f: 0.0,
+            h_next: 0.0,
+            y: v(),
+            y_prev: v(),
+            f_cur: v(),
+            k: [v(), v(), v(), v(), v(), v()],
+            psi: v(),
+            z: v(),
+            del: v(),
+            fz: v(),
+            sk: v(),
+            jac: DMatrix::zeros(n, n),
+            lu: Lu::new(n),
+            lu_h: f64::NAN,
+            jac_fresh: false,
+            need_jac: true,
+            eta: 1.0,
+            theta_max: 0.0,
+        }
+    }
+
+    fn wrms(&self, v: &[f64]) -> f64 {
+        let n = v.len().max(1) as f64;
+        let s: f64 = v.iter().zip(&self.sk).map(|(x, s)| (x / s) * (x / s)).sum();
+        (s / n).sqrt()
+    }
+
+    /// All implicit stages; `Ok(false)`: Newton failed.
+    fn stages<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        h: f64,
+        t_last: f64,
+        stats: &mut Stats,
+    ) -> Result<bool, OdeError> {
+        let n = self.y.len();
+        let hg = h * GAMMA;
+        self.theta_max = 0.0;
+        self.k[0].copy_from_slice(&self.f_cur);
+        for i in 1..6 {
+            for r in 0..n {
+                let mut s = 0.0;
+                for (j, kj) in self.k.iter().enumerate().take(i) {
+                    s += A[i][j] * kj[r];
+                }
+                self.psi[r] = self.y[r] + h * s;
+                // Predictor: the previous stage derivative.
+                self.z[r] = self.psi[r] + hg * self.k[i - 1][r];
+            }
+            let ti = if i == 5 { t_last } else { self.t + C[i] * h };
+            if !self.newton(sys, ti, hg, stats)? {
+                return Ok(false);
+            }
+            let inv = 1.0 / hg;
+            let ki = &mut self.k[i];
+            for r in 0..n {
+                ki[r] = (self.z[r] - self.psi[r]) * inv;
+            }
+        }
+        Ok(true)
+    }
+
+    fn newton<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        ti: f64,
+        hg: f64,
+        stats: &mut Stats,
+    ) -> Result<bool, OdeError> {
+        let n = self.y.len();
+        let mut dnorm_old = 0.0;
+        for it in 0..NEWTON_MAX_IT {
+            stats.rhs_evals += 1;
+            stats.newton_iterations += 1;
+            sys.rhs(ti, &self.z, &mut self.fz).map_err(sys_err(ti))?;
+            for r in 0..n {
+                self.del[r] = self.psi[r] + hg * self.fz[r] - self.z[r];
+            }
+            self.lu.solve(&mut self.del);
+            for r in 0..n {
+                self.z[r] += self.del[r];
+            }
+            let dnorm = self.wrms(&self.del);
+            if !dnorm.is_finite() {
+                return Ok(false);
+            }
+            let eta = if it == 0 {
+                self.eta.max(f64::EPSILON).powf(0.8)
+            } else {
+                let theta = dnorm / dnorm_old;
+                self.theta_max = self.theta_max.max(theta);
+                if theta >= 0.99 {
+                    return Ok(false);
+                }
+                let left = (NEWTON_MAX_IT - 1 - it) as i32;
+                if theta.powi(left) / (1.0 - theta) * dnorm > NEWTON_TOL {
+                    return Ok(false);
+                }
+                theta / (1.0 - theta)
+            };
+            if dnorm == 0.0 || eta * dnorm <= NEWTON_TOL {
+                self.eta = eta;
+                return Ok(true);
+            }
+            dnorm_old = dnorm;
+        }
+        Ok(false)
+    }
+}
+
+impl Stepper for Esdirk {
+    fn restart<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        t_f: f64,
+        why: Restart,
+        stats: &mut Stats,
+    ) -> Result<(), OdeError> {
+        self.t = t;
+        self.t_prev = t;
+        self.t_f = t_f;
+        self.y.copy_from_slice(y);
+        stats.rhs_evals += 1;
+        sys.rhs(t_f, &self.y, &mut self.f_cur)
+            .map_err(sys_err(t_f))?;
+        if self.f_cur.iter().any(|v| !v.is_finite()) {
+            return Err(OdeError::NonFinite { t });
+        }
+        if why != Restart::Breakpoint {
+            // After an event the system may have switched mode.
+            self.need_jac = true;
+        }
+        self.jac_fresh = false;
+        self.h_next = match (why, self.opts.h0) {
+            (Restart::Initial, Some(h0)) => h0,
+            _ => common::initial_step(
+                sys,
+                t_f,
+                &self.y,
+                &self.f_cur,
+                4,
+                &self.opts,
+                f64::INFINITY,
+                &mut self.z,
+                &mut self.fz,
+                stats,
+            )?,
+        };
+        Ok(())
+    }
+
+    fn step<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_limit: f64,
+        limit_is_breakpoint: bool,
+        stats: &mut Stats,
+    ) -> Result<(), OdeError> {
+        let n = self.y.len();
+        let mut h = self.h_next.min(self.opts.h_max);
+        let mut last_rejected = false;
+        loop {
+            if stats.steps + stats.rejected >= self.opts.max_steps {
+                return Err(OdeError::MaxSteps {
+                    t: self.t,
+                    steps: stats.steps + stats.rejected,
+                });
+            }
+            let (hh, lands) = clip_to_limit(self.t, h, t_limit);
+            h = hh;
+            if h < h_floor(&self.opts, self.t) && !lands {
+                return Err(OdeError::StepSizeTooSmall { t: self.t, h });
+            }
+            let t_new = if lands { t_limit } else { self.t + h };
+            let t_last = if lands && limit_is_breakpoint {
+                t_limit - common::breakpoint_shift(t_limit)
+            } else {
+                t_new
+            };
+            if self.need_jac {
+                stats.jacobian_evals += 1;
+                sys.jacobian(self.t_f, &self.y, &mut self.jac)
+                    .map_err(sys_err(self.t_f))?;
+                self.need_jac = false;
+                self.jac_fresh = true;
+                self.lu_h = f64::NAN;
+            }
+            if self.lu_h != h {
+                stats.lu_decompositions += 1;
+                if self
+                    .lu
+                    .factor_shifted(h * GAMMA, self.jac.as_slice())
+                    .is_err()
+                {
+                    self.lu_h = f64::NAN;
+                    stats.rejected += 1;
+                    last_rejected = true;
+                    h *= 0.5;
+                    continue;
+                }
+                self.lu_h = h;
+            }
+            for r in 0..n {
+                self.sk[r] = self.opts.atol + self.opts.rtol * self.y[r].abs();
+            }
+            if !self.stages(sys, h, t_last, stats)? {
+                stats.newton_failures += 1;
+                if !self.jac_fresh {
+                    self.need_jac = true;
+                } else {
+                    stats.rejected += 1;
+                    last_rejected = true;
+                    h *= 0.25;
+                    self.eta = 1.0;
+                    if h < h_floor(&self.opts, self.t) {
+                        return Err(OdeError::StepSizeTooSmall { t: self.t, h });
+                    }
+                }
+                continue;
+            }
+            // z holds the last stage = y_new. Filtered error estimate.
+            for r in 0..n {
+                let mut s = 0.0;
+                for (j, kj) in self.k.iter().enumerate() {
+                    s += (A[5][j] - BHAT[j]) * kj[r];
+                }
+                self.del[r] = h * s;
+                self.sk[r] = self.opts.atol + self.opts.rtol * self.y[r].abs().max(self.z[r].abs());
+            }
+            self.lu.solve(&mut self.del);
+            let err = self.wrms(&self.del);
+            if !err.is_finite() {
+                stats.rejected += 1;
+                last_rejected = true;
+                h *= 0.25;
+                if h < h_floor(&self.opts, self.t) {
+                    return Err(OdeError::NonFinite { t: self.t });
+                }
+                continue;
+            }
+            let fac = SAFE * err.max(1e-10).powf(-0.25);
+            if err <= 1.0 {
+                std::mem::swap(&mut self.y_prev, &mut self.y);
+                self.y.copy_from_slice(&self.z);
+                self.f_cur.copy_from_slice(&self.k[5]);
+                self.t_prev = self.t;
+                self.t = t_new;
+                self.t_f = t_last;
+                self.jac_fresh = false;
+                if self.theta_max > THETA_REFRESH {
+                    self.need_jac = true;
+                }
+                let fac_max = if last_rejected { 1.0 } else { FAC_MAX };
+                let mut h_new = h * fac.clamp(FAC_MIN, fac_max);
+                if !self.need_jac && h_new >= h && h_new <= KEEP_H_RATIO * h {
+                    h_new = h;
+                }
+                self.h_next = h_new;
+                stats.steps += 1;
+                return Ok(());
+            }
+            stats.rejected += 1;
+            last_rejected = true;
+            h *= fac.max(FAC_MIN);
+        }
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn dy(&self) -> &[f64] {
+        &self.f_cur
+    }
+
+    fn dense(&self, t: f64, y: &mut [f64], dy: &mut [f64]) {
+        let h = self.t - self.t_prev;
+        if h <= 0.0 {
+            y.copy_from_slice(&self.y);
+            dy.copy_from_slice(&self.f_cur);
+            return;
+        }
+        let th = ((t - self.t_prev) / h).clamp(0.0, 1.0);
+        let mut b = [0.0; 6];
+        let mut db = [0.0; 6];
+        for i in 0..6 {
+            let [b1, b2, b3] = B_STAR[i];
+            b[i] = th * (b1 + th * (b2 + th * b3));
+            db[i] = b1 + th * (2.0 * b2 + th * 3.0 * b3);
+        }
+        for r in 0..y.len() {
+            let mut s = 0.0;
+            let mut ds = 0.0;
+            for i in 0..6 {
+                s += b[i] * self.k[i][r];
+                ds += db[i] * self.k[i][r];
+            }
+            y[r] = self.y_prev[r] + h * s;
+            dy[r] = ds;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Order conditions of the tableau up to order 4 (the eight rooted
+    /// trees), of the embedded method up to 3, and the dense output's
+    /// consistency `b*(1) = b` and conditions up to order 3 at θ = 0.37.
+    /// Tolerance 1e-14: the coefficients are rationals rounded to doubles.
+    #[test]
+    fn tableau_order_conditions() {
+        let b = A[5];
+        let tol = 1e-14;
+        for i in 0..6 {
+            let s: f64 = A[i].iter().sum();
+            assert!((s - C[i]).abs() < tol, "row sum {i}");
+        }
+        let dot = |w: &[f64; 6], v: &[f64; 6]| w.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+        let ac = |v: &[f64; 6]| {
+            let mut r = [0.0; 6];
+            for i in 0..6 {
+                r[i] = (0..6).map(|j| A[i][j] * v[j]).sum();
+            }
+            r
+        };
+        let c2: [f64; 6] = C.map(|c| c * c);
+        let c3: [f64; 6] = C.map(|c| c * c * c);
+        let one = [1.0; 6];
+        let a_c = ac(&C);
+        let a_c2 = ac(&c2);
+        let a_ac = ac(&a_c);
+        let c_ac: [f64; 6] = std::array::from_fn(|i| C[i] * a_c[i]);
+        let conditions4 = [
+            (dot(&b, &one), 1.0),
+            (dot(&b, &C), 0.5),
+            (dot(&b, &c2), 1.0 / 3.0),
+            (dot(&b, &a_c), 1.0 / 6.0),
+            (dot(&b, &c3), 0.25),
+            (dot(&b, &c_ac), 1.0 / 8.0),
+            (dot(&b, &a_c2), 1.0 / 12.0),
+            (dot(&b, &a_ac), 1.0 / 24.0),
+        ];
+        for (k, (v, e)) in conditions4.iter().enumerate() {
+            assert!((v - e).abs() < tol, "order condition {k}: {v} vs {e}");
+        }
+        let conditions3 = [
+            (dot(&BHAT, &one), 1.0),
+            (dot(&BHAT, &C), 0.5),
+            (dot(&BHAT, &c2), 1.0 / 3.0),
+            (dot(&BHAT, &a_c), 1.0 / 6.0),
+        ];
+        for (k, (v, e)) in conditions3.iter().enumerate() {
+            assert!((v - e).abs() < tol, "embedded condition {k}: {v} vs {e}");
+        }
+        // b* at θ = 1 equals b; at θ the conditions of order ≤ 3 read
+        // Σ b*_i(θ) c_i^{q-1} = θ^q / q, Σ b*(θ) a c = θ³/6.
+        let bs = |th: f64| -> [f64; 6] {
+            std::array::from_fn(|i| {
+                let [b1, b2, b3] = B_STAR[i];
+                th * (b1 + th * (b2 + th * b3))
+            })
+        };
+        let b1 = bs(1.0);
+        for i in 0..6 {
+            assert!((b1[i] - b[i]).abs() < 1e-12, "b*(1) = b at {i}");
+        }
+        let th = 0.37;
+        let bt = bs(th);
+        let dense = [
+            (dot(&bt, &one), th),
+            (dot(&bt, &C), th * th / 2.0),
+            (dot(&bt, &c2), th.powi(3) / 3.0),
+            (dot(&bt, &a_c), th.powi(3) / 6.0),
+        ];
+        for (k, (v, e)) in dense.iter().enumerate() {
+            // 1e-12: the published b*_ij are 13-digit rational approximations.
+            assert!((v - e).abs() < 1e-12, "dense condition {k}: {v} vs {e}");
+        }
+    }
+}
