@@ -1,3 +1,74 @@
 //! A generic tree-structured rigid multibody engine in joint coordinates.
+//!
+//! # What it is
+//! Rigid bodies (mass, centre of mass, full inertia tensor, named markers)
+//! joined to the ground by a tree of joints (BUNC, BSPH, UNI12, UNI23,
+//! PRI1–3, REV1–3, FIXED), loaded by gravity and force elements
+//! (point-to-point spring-dampers with tables, one-sided stops, bushings,
+//! joint spring-dampers, coordinate couplings, point-contact tyres that can
+//! leave the road). Loops are closed by force elements, never by joints.
+//!
+//! # The mathematics in brief
+//! The state is `y = [q, q̇]` with q the joint coordinates (minimal: rotations
+//! of BUNC/BSPH are Bryant angles x-y-z, singular only at ±90° of the second
+//! angle, far outside a road vehicle's motion). The equations of motion
+//! `H(q) q̈ = τ(q, q̇, t) − C(q, q̇)` are formed recursively in world-frame
+//! spatial algebra ([`spatial`]): the composite-rigid-body algorithm for H,
+//! recursive Newton–Euler for C (gravity included as a base acceleration), and
+//! Featherstone's sparse `Lᵀ L` factorisation of H, which a tree fills in not
+//! at all ([`dynamics`]). Force elements add point forces to bodies or
+//! generalised forces to coordinates ([`system`]). Static equilibrium solves
+//! `Q(q) = τ − C = 0` by a globalised Newton method ([`analysis`]), which also
+//! linearises the model (M, B, K) and computes its modes. Time integration is
+//! [`ode`] (Dormand–Prince 5(4), ESDIRK4(3)) with tyre lift-off/touchdown
+//! events and the road's breakpoints ([`simulate`]).
+//!
+//! Units SI (m, kg, s, N, rad); world frame x forward, y left, z up, gravity
+//! (0, 0, −9.81) m/s² unless set.
+//!
+//! # Example: a pendulum
+//! ```
+//! use mbs::{BodySpec, JointSpec, JointType, ModelBuilder, System, ode::Options};
+//! // A 1 kg point-like bob 1 m below a revolute axis along y, released at 0.1 rad.
+//! let model = ModelBuilder::new("pendulum")
+//!     .body(BodySpec::new("bob", 1.0, [0.0, 0.0, -1.0], [1e-6, 1e-6, 1e-6]))
+//!     .joint(JointSpec::new("pivot", JointType::Rev2, "ground", "bob").initial(vec![0.1], vec![0.0]))
+//!     .build()?;
+//! let mut sys = System::flat(model);
+//! let y0 = sys.model().initial_state();
+//! let period = 2.0 * std::f64::consts::PI * (1.0f64 / 9.81).sqrt();
+//! let run = sys.simulate(0.0, &y0, &[period], &Options { rtol: 1e-10, atol: 1e-12, ..Options::default() })?;
+//! // Small-amplitude pendulum: back near its start after one linear period
+//! // (0.1 rad amplitude lengthens the period by ≈ 0.06 %, hence 1e-3 rad).
+//! assert!((run.y[0][0] - 0.1).abs() < 1e-3);
+//! # Ok::<(), mbs::MbsError>(())
+//! ```
 
+pub mod analysis;
+pub mod dynamics;
+pub mod error;
+pub mod model;
 pub mod ode;
+pub mod road_input;
+pub mod samples;
+pub mod simulate;
+pub mod spatial;
+pub mod spec;
+pub mod system;
+pub mod table;
+
+pub use analysis::{
+    Equilibrium, EquilibriumOptions, Linearization, Mode, linearize, modal_analysis,
+    static_equilibrium,
+};
+pub use dynamics::Workspace;
+pub use error::{MbsError, Result};
+pub use model::{Model, ModelBuilder};
+pub use road_input::{FlatRoad, RoadInput};
+pub use simulate::Run;
+pub use spec::{
+    BodySpec, CoordinateRef, ElementSpec, GROUND, JointSpec, JointType, MarkerRef, MarkerSpec,
+    ModelSpec, StopTarget,
+};
+pub use system::{Channel, ContactMode, System};
+pub use table::{Extrapolation, Interpolation, Law, Table};

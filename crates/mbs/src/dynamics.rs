@@ -1,0 +1,371 @@
+//! Recursive kinematics and dynamics of the joint tree.
+//!
+//! Every joint is a chain of elementary freedoms (translation along or
+//! rotation about one axis of the current joint frame), so a BUNC is three
+//! prismatic and three revolute freedoms in series with massless frames in
+//! between: its rotation coordinates are Bryant angles and q̇ is the vector of
+//! their rates. For freedom k with axis S_k (world spatial, see
+//! [`crate::spatial`]) and v_{k−1} the spatial velocity of the frame it is fixed
+//! in, `v_k = v_{k−1} + S_k q̇_k` and `a_k = a_{k−1} + S_k q̈_k + (v_{k−1} × S_k) q̇_k`.
+//!
+//! * Inverse dynamics (RNEA): forward pass for a_b, body force
+//!   `f_b = I_b a_b + v_b ×* I_b v_b − f_ext,b`, backward accumulation of the
+//!   subtree forces and `τ_k = S_kᵀ f_subtree`. Gravity enters as the fictitious
+//!   base acceleration `a_0 = (0, −g)`.
+//! * Mass matrix (CRBA): composite inertias `I^c_b = I_b + Σ_children I^c`
+//!   (plain sums in world coordinates), `H_kj = S_kᵀ I^c_{b(k)} S_j` for every
+//!   ancestor-or-self freedom j of k, zero otherwise.
+//! * Forward dynamics: `H q̈ = τ − C(q, q̇)` with C the RNEA at q̈ = 0, solved
+//!   by the sparse `H = Lᵀ L` factorisation of Featherstone (RBDA §6.5), which
+//!   produces no fill-in for a tree ordered parents first: cost O(n d²) with d
+//!   the depth, i.e. O(n) for a vehicle and O(n³) only for a single long chain.
+//!
+//! [`Workspace`] holds every buffer; no evaluation allocates.
+
+use nalgebra::DMatrix;
+
+use crate::model::{Attach, Model, NONE};
+use crate::spatial::{M3, Spatial, SpatialInertia, V3, rot_axis};
+use crate::spec::Freedom;
+
+/// Preallocated buffers for the recursions of one model. Create it with
+/// [`Workspace::new`] and reuse it for every evaluation.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// Body rotation matrices (body → world).
+    pub(crate) rot: Vec<M3>,
+    /// Body frame origins (world, m).
+    pub(crate) pos: Vec<V3>,
+    /// Body spatial velocities.
+    pub(crate) vel: Vec<Spatial>,
+    pub(crate) acc: Vec<Spatial>,
+    pub(crate) inertia: Vec<SpatialInertia>,
+    pub(crate) comp: Vec<SpatialInertia>,
+    pub(crate) force: Vec<Spatial>,
+    /// External spatial forces on each body (world, about O).
+    pub(crate) fext: Vec<Spatial>,
+    /// Freedom axes.
+    pub(crate) s: Vec<Spatial>,
+    /// Velocity-product accelerations (v × S) q̇ of each freedom.
+    pub(crate) c: Vec<Spatial>,
+    /// Mass matrix, then its factor (lower triangle).
+    pub(crate) h: DMatrix<f64>,
+}
+
+impl Workspace {
+    /// Buffers sized for `model`.
+    pub fn new(model: &Model) -> Workspace {
+        let nb = model.bodies.len();
+        let n = model.dofs.len();
+        Workspace {
+            rot: vec![M3::identity(); nb],
+            pos: vec![V3::zeros(); nb],
+            vel: vec![Spatial::ZERO; nb],
+            acc: vec![Spatial::ZERO; nb],
+            inertia: vec![SpatialInertia::ZERO; nb],
+            comp: vec![SpatialInertia::ZERO; nb],
+            force: vec![Spatial::ZERO; nb],
+            fext: vec![Spatial::ZERO; nb],
+            s: vec![Spatial::ZERO; n],
+            c: vec![Spatial::ZERO; n],
+            h: DMatrix::zeros(n, n),
+        }
+    }
+
+    /// Positions, orientations, velocities, freedom axes and world inertias
+    /// of every body for coordinates `q` and rates `qd`. Clears the external forces.
+    pub fn kinematics(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        for (b, joint) in model.joints.iter().enumerate() {
+            let (rp, pp, vp) = if joint.parent == NONE {
+                (M3::identity(), V3::zeros(), Spatial::ZERO)
+            } else {
+                (
+                    self.rot[joint.parent],
+                    self.pos[joint.parent],
+                    self.vel[joint.parent],
+                )
+            };
+            let mut r = rp * joint.rot_p;
+            let mut o = pp + rp * joint.pos_p;
+            let mut v = vp;
+            for k in joint.dof_start..joint.dof_start + joint.ndof {
+                let s = match model.dofs[k].freedom {
+                    Freedom::Translation(a) => {
+                        let u: V3 = r.column(a).into();
+                        let s = Spatial::new(V3::zeros(), u);
+                        o += u * q[k];
+                        s
+                    }
+                    Freedom::Rotation(a) => {
+                        let u: V3 = r.column(a).into();
+                        let s = Spatial::new(u, o.cross(&u));
+                        r *= rot_axis(a, q[k]);
+                        s
+                    }
+                };
+                self.s[k] = s;
+                self.c[k] = v.cross_motion(&s).scale(qd[k]);
+                v += s.scale(qd[k]);
+            }
+            let rc = r * joint.rot_c.transpose();
+            self.rot[b] = rc;
+            self.pos[b] = o - rc * joint.pos_c;
+            self.vel[b] = v;
+            let body = &model.bodies[b];
+            let c = self.pos[b] + rc * body.com;
+            let ic = rc * body.inertia * rc.transpose();
+            self.inertia[b] = SpatialInertia::from_body(body.mass, &c, &ic);
+            self.fext[b] = Spatial::ZERO;
+        }
+    }
+
+    /// World position of an attachment point (after [`Workspace::kinematics`]).
+    #[inline]
+    pub(crate) fn point(&self, a: &Attach) -> V3 {
+        if a.body == NONE {
+            a.pos
+        } else {
+            self.pos[a.body] + self.rot[a.body] * a.pos
+        }
+    }
+
+    /// World rotation of an attachment frame.
+    #[inline]
+    pub(crate) fn frame(&self, a: &Attach) -> M3 {
+        if a.body == NONE {
+            a.rot
+        } else {
+            self.rot[a.body] * a.rot
+        }
+    }
+
+    /// Spatial velocity of the body carrying an attachment.
+    #[inline]
+    pub(crate) fn body_velocity(&self, body: usize) -> Spatial {
+        if body == NONE {
+            Spatial::ZERO
+        } else {
+            self.vel[body]
+        }
+    }
+
+    /// Adds a force `f` (N, world) applied at world point `p` to `body` (ground: ignored).
+    #[inline]
+    pub(crate) fn apply_force(&mut self, body: usize, p: &V3, f: &V3) {
+        if body != NONE {
+            self.fext[body] += Spatial::force_at(p, f);
+        }
+    }
+
+    /// Adds a pure moment `m` (N·m, world) to `body`.
+    #[inline]
+    pub(crate) fn apply_moment(&mut self, body: usize, m: &V3) {
+        if body != NONE {
+            self.fext[body].ang += m;
+        }
+    }
+
+    /// Inverse dynamics: the joint forces `tau` (N, N·m) that produce the
+    /// accelerations `qdd` (None = 0) given the current kinematics, gravity and
+    /// the external forces accumulated in the workspace.
+    pub(crate) fn rnea(&mut self, model: &Model, qdd: Option<&[f64]>, tau: &mut [f64]) {
+        let a0 = Spatial::new(V3::zeros(), -model.gravity);
+        for (b, joint) in model.joints.iter().enumerate() {
+            let mut a = if joint.parent == NONE {
+                a0
+            } else {
+                self.acc[joint.parent]
+            };
+            for k in joint.dof_start..joint.dof_start + joint.ndof {
+                a += self.c[k];
+                if let Some(qdd) = qdd {
+                    a += self.s[k].scale(qdd[k]);
+                }
+            }
+            self.acc[b] = a;
+            let iv = self.inertia[b].mul(&self.vel[b]);
+            self.force[b] = self.inertia[b].mul(&a) + self.vel[b].cross_force(&iv) - self.fext[b];
+        }
+        for b in (0..model.joints.len()).rev() {
+            let joint = &model.joints[b];
+            let f = self.force[b];
+            for k in joint.dof_start..joint.dof_start + joint.ndof {
+                tau[k] = self.s[k].dot(&f);
+            }
+            if joint.parent != NONE {
+                self.force[joint.parent] += f;
+            }
+        }
+    }
+
+    /// Mass matrix H(q) into the workspace (both triangles), after kinematics.
+    pub(crate) fn crba(&mut self, model: &Model) {
+        let nb = model.bodies.len();
+        self.comp[..nb].copy_from_slice(&self.inertia[..nb]);
+        for b in (0..nb).rev() {
+            let p = model.joints[b].parent;
+            if p != NONE {
+                let c = self.comp[b];
+                self.comp[p] += c;
+            }
+        }
+        for k in 0..model.dofs.len() {
+            let f = self.comp[model.dofs[k].body].mul(&self.s[k]);
+            let mut j = k;
+            while j != NONE {
+                let v = self.s[j].dot(&f);
+                self.h[(k, j)] = v;
+                self.h[(j, k)] = v;
+                j = model.dofs[j].parent;
+            }
+        }
+    }
+
+    /// Sparse `H = Lᵀ L` factorisation in place (lower triangle holds L).
+    /// `Err(k)`: pivot k not positive.
+    pub(crate) fn factor(&mut self, model: &Model) -> Result<(), usize> {
+        let lambda = |i: usize| model.dofs[i].parent;
+        let h = &mut self.h;
+        for k in (0..model.dofs.len()).rev() {
+            let d = h[(k, k)];
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(k);
+            }
+            let d = d.sqrt();
+            h[(k, k)] = d;
+            let mut i = lambda(k);
+            while i != NONE {
+                h[(k, i)] /= d;
+                i = lambda(i);
+            }
+            let mut i = lambda(k);
+            while i != NONE {
+                let hki = h[(k, i)];
+                let mut j = i;
+                while j != NONE {
+                    h[(i, j)] -= hki * h[(k, j)];
+                    j = lambda(j);
+                }
+                i = lambda(i);
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves `H x = b` in place with the factor from [`Workspace::factor`].
+    pub(crate) fn solve(&self, model: &Model, x: &mut [f64]) {
+        let lambda = |i: usize| model.dofs[i].parent;
+        let h = &self.h;
+        let n = model.dofs.len();
+        // Lᵀ y = b.
+        for i in (0..n).rev() {
+            x[i] /= h[(i, i)];
+            let yi = x[i];
+            let mut j = lambda(i);
+            while j != NONE {
+                x[j] -= h[(i, j)] * yi;
+                j = lambda(j);
+            }
+        }
+        // L x = y.
+        for i in 0..n {
+            let mut s = x[i];
+            let mut j = lambda(i);
+            while j != NONE {
+                s -= h[(i, j)] * x[j];
+                j = lambda(j);
+            }
+            x[i] = s / h[(i, i)];
+        }
+    }
+
+    /// The mass matrix H(q) (kg, kg·m, kg·m²), symmetric positive definite.
+    pub fn mass_matrix(&mut self, model: &Model, q: &[f64]) -> DMatrix<f64> {
+        let zero = vec![0.0; q.len()];
+        self.kinematics(model, q, &zero);
+        self.h.fill(0.0);
+        self.crba(model);
+        self.h.clone()
+    }
+
+    /// Inverse dynamics without force elements: the joint forces (N, N·m) that
+    /// give accelerations `qdd` at state (q, q̇) under gravity.
+    pub fn inverse_dynamics(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) {
+        self.kinematics(model, q, qd);
+        self.rnea(model, Some(qdd), tau);
+    }
+
+    /// Forward dynamics without force elements: accelerations `qdd` under
+    /// gravity and applied joint forces `tau`. `Err(k)`: mass matrix pivot k failed.
+    pub fn forward_dynamics(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), usize> {
+        self.kinematics(model, q, qd);
+        self.rnea(model, None, qdd);
+        for k in 0..qdd.len() {
+            qdd[k] = tau[k] - qdd[k];
+        }
+        self.h.fill(0.0);
+        self.crba(model);
+        self.factor(model)?;
+        self.solve(model, qdd);
+        Ok(())
+    }
+
+    /// Kinetic energy (J) of the current kinematics.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.inertia
+            .iter()
+            .zip(&self.vel)
+            .map(|(i, v)| i.kinetic_energy(v))
+            .sum()
+    }
+
+    /// Gravitational potential energy (J) of the current kinematics, zero at the world origin.
+    pub fn potential_energy(&self, model: &Model) -> f64 {
+        self.inertia.iter().map(|i| -model.gravity.dot(&i.h)).sum()
+    }
+
+    /// Total linear momentum (N·s) and angular momentum about O (N·m·s).
+    pub fn momentum(&self) -> Spatial {
+        let mut p = Spatial::ZERO;
+        for (i, v) in self.inertia.iter().zip(&self.vel) {
+            p += i.mul(v);
+        }
+        p
+    }
+
+    /// World position (m) of the centre of mass of body `b`.
+    pub fn body_com(&self, model: &Model, b: usize) -> [f64; 3] {
+        let c = self.pos[b] + self.rot[b] * model.bodies[b].com;
+        [c.x, c.y, c.z]
+    }
+
+    /// World position (m) of the frame origin of body `b`.
+    pub fn body_origin(&self, b: usize) -> [f64; 3] {
+        let p = self.pos[b];
+        [p.x, p.y, p.z]
+    }
+
+    /// Rotation matrix (body → world) of body `b`.
+    pub fn body_rotation(&self, b: usize) -> M3 {
+        self.rot[b]
+    }
+
+    /// Spatial velocity of body `b` (world frame, about O).
+    pub fn body_spatial_velocity(&self, b: usize) -> Spatial {
+        self.vel[b]
+    }
+}

@@ -1,0 +1,102 @@
+//! Time integration of a [`System`] with [`crate::ode`]: the [`OdeSystem`]
+//! implementation (tyre events, road breakpoints) and [`System::simulate`].
+
+use crate::error::Result;
+use crate::ode::{self, EventAction, EventRecord, OdeSystem, Options, Stats};
+use crate::system::{Channel, ContactMode, System};
+
+impl OdeSystem for System {
+    fn dim(&self) -> usize {
+        System::dim(self)
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> std::result::Result<(), String> {
+        System::rhs(self, t, y, dy).map_err(|e| e.to_string())
+    }
+
+    fn n_events(&self) -> usize {
+        match self.contact_mode() {
+            ContactMode::Events => self.model().tyres.len(),
+            ContactMode::State => 0,
+        }
+    }
+
+    fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        self.tyre_deflections(t, y, g);
+    }
+
+    fn on_event(&mut self, _t: f64, _y: &mut [f64], i: usize, dir: i8) -> EventAction {
+        self.on_tyre_event(i, dir);
+        EventAction::Continue
+    }
+}
+
+/// The result of [`System::simulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Output times (s).
+    pub t: Vec<f64>,
+    /// States `[q, q̇]` at the output times.
+    pub y: Vec<Vec<f64>>,
+    /// Element outputs at the output times (one [`Channel`] per channel of
+    /// [`crate::Model::channel_names`]), evaluated with state-based tyre contact.
+    pub outputs: Vec<Vec<Channel>>,
+    /// Tyre events: index = tyre (event order), direction +1 touchdown, −1 lift-off.
+    pub events: Vec<EventRecord>,
+    /// Integrator statistics.
+    pub stats: Stats,
+}
+
+impl Run {
+    /// Time history of coordinate `k` (m or rad).
+    pub fn coordinate(&self, k: usize) -> Vec<f64> {
+        self.y.iter().map(|y| y[k]).collect()
+    }
+
+    /// Time history of channel `c`.
+    pub fn channel(&self, c: usize) -> Vec<Channel> {
+        self.outputs.iter().map(|o| o[c]).collect()
+    }
+}
+
+impl System {
+    /// Integrates from `(t0, y0)` and reports at `output_times` (sorted, ≥ t0).
+    /// Tyre contact flags are initialised from the sign of the deflections at
+    /// t0; the road's breakpoints are passed to the integrator so that no step
+    /// crosses a profile edge.
+    pub fn simulate(
+        &mut self,
+        t0: f64,
+        y0: &[f64],
+        output_times: &[f64],
+        opts: &Options,
+    ) -> Result<Run> {
+        self.init_contact(t0, y0);
+        let bps = self.breakpoints();
+        let sol = ode::integrate(self, t0, y0, output_times, &bps, opts)?;
+        let mode = self.contact_mode();
+        self.set_contact_mode(ContactMode::State);
+        let mut outputs = Vec::with_capacity(sol.t.len());
+        let mut failure = None;
+        for (t, y) in sol.t.iter().zip(&sol.y) {
+            match self.evaluate(*t, y) {
+                Ok(o) => outputs.push(o.to_vec()),
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            }
+        }
+        self.set_contact_mode(mode);
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        Ok(Run {
+            t: sol.t,
+            y: sol.y,
+            outputs,
+            events: sol.events,
+            stats: sol.stats,
+        })
+    }
+}
