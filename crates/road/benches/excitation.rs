@@ -1,5 +1,118 @@
 //! Benchmarks (see the crate README for the figures they back).
+//!
+//! * `skoda_six_tyres`: h, ḣ, ḧ of all six trolleybus tyres on the paper's track at
+//!   1024 times spread over the 9 s run (so most calls meet flat road, as in a
+//!   simulation) — divide the median by 6144 for the cost per tyre-evaluation.
+//! * `on_obstacles_six_tyres`: the same at 1024 times when the front tyres are on an
+//!   obstacle, so each call evaluates a circular segment.
+//! * `growth`: one tyre on a track of n obstacle II (20 m apart, alternating sides),
+//!   1024 times spread over the whole track, n = 3 and n = 10 000: the ratio shows
+//!   the lookup is logarithmic, not linear.
+
+use divan::{Bencher, black_box, counter::ItemsCount};
+use road::{Lateral, Motion, Passage, Placed, Shape, Track, samples};
 
 fn main() {
     divan::main();
+}
+
+const V: f64 = 40.0 / 3.6;
+const N_TIMES: usize = 1024;
+
+/// Deterministic scrambled times in [t0, t1) (a Weyl sequence), so the branch
+/// predictor cannot learn the pattern.
+fn times(t0: f64, t1: f64) -> Vec<f64> {
+    let g = 0.618_033_988_749_894_9;
+    (0..N_TIMES)
+        .map(|k| t0 + (t1 - t0) * ((k as f64 * g) % 1.0))
+        .collect()
+}
+
+#[divan::bench]
+fn skoda_six_tyres(b: Bencher) {
+    let p = samples::skoda_passage_40kmh();
+    let ts = times(0.0, samples::END_TIME);
+    b.counter(ItemsCount::new(N_TIMES * 6)).bench_local(|| {
+        let mut acc = 0.0;
+        for &t in &ts {
+            for i in 0..6 {
+                let e = p.excitation(i, black_box(t));
+                acc += e.h + e.hd;
+            }
+        }
+        acc
+    });
+}
+
+#[divan::bench]
+fn on_obstacles_six_tyres(b: Bencher) {
+    let p = samples::skoda_passage_40kmh();
+    let half = 0.25;
+    let ts = times((30.0 - half) / V, (30.0 + half) / V);
+    b.counter(ItemsCount::new(N_TIMES * 6)).bench_local(|| {
+        let mut acc = 0.0;
+        for &t in &ts {
+            for i in 0..6 {
+                let e = p.excitation(i, black_box(t));
+                acc += e.h + e.hd;
+            }
+        }
+        acc
+    });
+}
+
+fn long_track(n: usize) -> Passage {
+    let obstacles = (0..n)
+        .map(|k| Placed {
+            x: 10.0 + 20.0 * k as f64,
+            lateral: [Lateral::Right, Lateral::Both, Lateral::Left][k % 3],
+            shape: Shape::obstacle_ii(),
+        })
+        .collect();
+    let track = Track {
+        name: format!("{n} obstacles"),
+        obstacles,
+    };
+    Passage::new(
+        track,
+        Motion::constant(V).expect("positive speed"),
+        samples::trolleybus_tyres(),
+    )
+    .expect("valid track")
+}
+
+#[divan::bench(args = [3, 10_000])]
+fn growth(b: Bencher, n: usize) {
+    let p = long_track(n);
+    let ts = times(0.0, (20.0 * n as f64 + 10.0) / V);
+    b.counter(ItemsCount::new(N_TIMES)).bench_local(|| {
+        let mut acc = 0.0;
+        for &t in &ts {
+            let e = p.excitation(1, black_box(t));
+            acc += e.h + e.hd;
+        }
+        acc
+    });
+}
+
+#[divan::bench(args = [3, 10_000])]
+fn growth_on_obstacles(b: Bencher, n: usize) {
+    let p = long_track(n);
+    // Times when tyre 2 (front right) is on one of the obstacles it meets, spread
+    // over the whole track.
+    let ts: Vec<f64> = (0..N_TIMES)
+        .map(|k| {
+            let j = (k * 7919) % n;
+            let j = if j % 3 == 2 { (j + 1) % n } else { j }; // left-only: not under tyre 2
+            (10.0 + 20.0 * j as f64 + 0.2 * (((k as f64) * 0.618_034) % 1.0 - 0.5)) / V
+        })
+        .collect();
+    b.counter(ItemsCount::new(N_TIMES)).bench_local(|| {
+        let mut acc = 0.0;
+        for &t in &ts {
+            let e = p.excitation(1, black_box(t));
+            acc += e.h + e.hd;
+        }
+        acc
+    });
 }

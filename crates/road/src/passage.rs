@@ -177,6 +177,13 @@ struct TyreIndex {
     /// [edges[k], edges[k + 1]) (the last interval runs to +∞).
     start: Vec<u32>,
     active: Vec<u32>,
+    /// Uniform bucket grid over [edges[0], edges[m − 1]]: `bucket[b]` is the number of
+    /// edges ≤ the lower end of bucket b, so the search for x only looks inside its
+    /// bucket (± one, against rounding). Expected O(1) for evenly spread obstacles,
+    /// O(log n) in the worst case.
+    bucket: Vec<u32>,
+    bucket_lo: f64,
+    bucket_inv_width: f64,
     breakpoints: Vec<f64>,
     support_times: Vec<(f64, f64)>,
 }
@@ -250,7 +257,7 @@ impl Passage {
     #[must_use]
     pub fn profile_at(&self, i: usize, x: f64) -> ProfileSample {
         let ix = &self.index[i];
-        let k = ix.edges.partition_point(|&e| e <= x);
+        let k = ix.locate(x);
         if k == 0 {
             return ProfileSample::FLAT;
         }
@@ -319,6 +326,26 @@ impl Passage {
     #[must_use]
     pub fn support_times(&self, i: usize) -> &[(f64, f64)] {
         &self.index[i].support_times
+    }
+}
+
+impl TyreIndex {
+    /// Number of edges ≤ x (0 for NaN), i.e. `edges.partition_point(|&e| e <= x)`.
+    #[inline]
+    fn locate(&self, x: f64) -> usize {
+        let m = self.edges.len();
+        if m == 0 || x.is_nan() || x < self.edges[0] {
+            return 0;
+        }
+        if x >= self.edges[m - 1] {
+            return m;
+        }
+        let nb = self.bucket.len() - 1;
+        // In range: 0 ≤ (x − lo)·inv < nb up to rounding, hence the ± 1 bucket below.
+        let b = (((x - self.bucket_lo) * self.bucket_inv_width) as usize).min(nb - 1);
+        let lo = self.bucket[b.saturating_sub(1)] as usize;
+        let hi = self.bucket[(b + 2).min(nb)] as usize;
+        lo + self.edges[lo..hi].partition_point(|&e| e <= x)
     }
 }
 
@@ -424,11 +451,82 @@ fn build_index(track: &Track, motion: &Motion, tyre: &Tyre) -> TyreIndex {
         }
     }
 
+    // Bucket grid with as many buckets as edges.
+    let (bucket_lo, bucket_inv_width, bucket) = if m >= 2 {
+        let (lo, hi) = (edges[0], edges[m - 1]);
+        let nb = m;
+        let width = (hi - lo) / nb as f64;
+        let mut bucket: Vec<u32> = (0..nb)
+            .map(|b| edges.partition_point(|&e| e <= lo + b as f64 * width) as u32)
+            .collect();
+        bucket.push(m as u32);
+        (lo, 1.0 / width, bucket)
+    } else {
+        (0.0, 0.0, vec![0, m as u32])
+    };
+
     TyreIndex {
         edges,
         start,
         active,
+        bucket,
+        bucket_lo,
+        bucket_inv_width,
         breakpoints,
         support_times,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::Shape;
+    use crate::track::{Lateral, Placed};
+
+    #[test]
+    fn bucket_lookup_equals_binary_search_on_clustered_edges() {
+        // 500 small bumps in 5 m, one far away, one with a step (unbounded support):
+        // the bucket grid is very uneven, the answer must still be the binary search's.
+        let mut obstacles: Vec<Placed> = (0..500)
+            .map(|k| Placed {
+                x: k as f64 * 0.01,
+                lateral: Lateral::Both,
+                shape: Shape::haversine(0.01, 0.013 + 0.001 * (k % 7) as f64).unwrap(),
+            })
+            .collect();
+        obstacles.push(Placed {
+            x: 1.0e5,
+            lateral: Lateral::Both,
+            shape: Shape::obstacle_ii(),
+        });
+        obstacles.push(Placed {
+            x: 3.0,
+            lateral: Lateral::Both,
+            shape: Shape::step(0.05, 0.1).unwrap(),
+        });
+        let track = Track {
+            name: "clustered".into(),
+            obstacles,
+        };
+        let p = Passage::new(
+            track,
+            Motion::constant(1.0).unwrap(),
+            vec![Tyre::new("a", 0.0, 0.0)],
+        )
+        .unwrap();
+        let ix = &p.index[0];
+        let mut xs: Vec<f64> = ix.edges.clone();
+        xs.extend(ix.edges.iter().map(|e| e + 1e-13));
+        xs.extend(ix.edges.iter().map(|e| e - 1e-13));
+        xs.extend((0..10_000).map(|k| -1.0 + k as f64 * 1.1e1));
+        xs.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2e5]);
+        for x in xs {
+            let expect = if x.is_nan() {
+                0
+            } else {
+                ix.edges.partition_point(|&e| e <= x)
+            };
+            assert_eq!(ix.locate(x), expect, "x = {x}");
+        }
     }
 }
