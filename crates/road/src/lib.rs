@@ -11,6 +11,8 @@
 //!   ŠKODA VÝZKUM track of the paper; TOML loading with field-path errors.
 //! * [`passage`]: a track, a [`Motion`] and the [`Tyre`]s; the excitation of each tyre
 //!   by the chain rule, its breakpoint times and the time intervals it is off flat road.
+//! * [`envelope`] (optional, off by default): the envelope of a rigid wheel of radius r
+//!   over a profile, to show what point contact misses.
 //! * [`samples`]: canonical cases (the trolleybus tyres, the paper's 40 km/h run).
 //!
 //! Units are SI (m, s, m/s). Vehicle frame: x forward, y left, z up. Heights are
@@ -34,6 +36,7 @@
 //! # Ok::<(), road::RoadError>(())
 //! ```
 
+pub mod envelope;
 pub mod error;
 pub mod iso8608;
 pub mod passage;

@@ -272,7 +272,10 @@ impl Passage {
     }
 
     /// h, ḣ = ẋ·h', ḧ = ẋ²·h'' + ẍ·h' of tyre `i` at time t (s). O(log n) in the
-    /// number of profiles. Right-continuous at breakpoints.
+    /// number of profiles (expected O(1) for evenly spread obstacles). Right-continuous
+    /// in the road position x(t); exactly at a breakpoint time the rounding of x(t) can
+    /// fall on either side of the jump — use [`Passage::excitation_after`] /
+    /// [`Passage::excitation_before`] for the one-sided limits there.
     ///
     /// # Panics
     /// If `i >= self.tyres().len()`.
@@ -281,6 +284,39 @@ impl Passage {
     pub fn excitation(&self, i: usize, t: f64) -> Excitation {
         let (xf, v, a) = self.motion.state(t);
         let s = self.profile_at(i, xf - self.tyres[i].offset);
+        Excitation {
+            h: s.h,
+            hd: v * s.dh,
+            hdd: v * v * s.ddh + a * s.dh,
+        }
+    }
+
+    /// The one-sided limit of [`Passage::excitation`] for τ → t⁺ (s): at a breakpoint
+    /// time t_b from [`Passage::breakpoints`], x(t_b) may round to either side of the
+    /// profile's jump, so this evaluates the road a few ulps (8ε·max(|x|, 1 m)) ahead
+    /// of x(t) — the value *after* the jump; the shift changes h by ~1e-13·|h'| m.
+    ///
+    /// # Panics
+    /// If `i >= self.tyres().len()`.
+    #[must_use]
+    pub fn excitation_after(&self, i: usize, t: f64) -> Excitation {
+        self.excitation_shifted(i, t, 1.0)
+    }
+
+    /// The one-sided limit for τ → t⁻ (s), the value *before* a jump at t (see
+    /// [`Passage::excitation_after`]).
+    ///
+    /// # Panics
+    /// If `i >= self.tyres().len()`.
+    #[must_use]
+    pub fn excitation_before(&self, i: usize, t: f64) -> Excitation {
+        self.excitation_shifted(i, t, -1.0)
+    }
+
+    fn excitation_shifted(&self, i: usize, t: f64, dir: f64) -> Excitation {
+        let (xf, v, a) = self.motion.state(t);
+        let x = xf - self.tyres[i].offset;
+        let s = self.profile_at(i, x + dir * 8.0 * f64::EPSILON * x.abs().max(1.0));
         Excitation {
             h: s.h,
             hd: v * s.dh,
