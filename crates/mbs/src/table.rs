@@ -35,8 +35,10 @@ pub enum Extrapolation {
 }
 
 /// A tabulated function y(x) (units those of the element using it).
+///
+/// (Unknown fields are not rejected here: inside a tagged [`Law`] the `type`
+/// key reaches this struct, which serde's `deny_unknown_fields` cannot allow for.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Table {
     /// Nodes, strictly increasing; at least 2.
     pub x: Vec<f64>,
