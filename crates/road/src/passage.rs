@@ -172,10 +172,11 @@ pub struct Excitation {
 #[derive(Debug, Clone)]
 struct TyreIndex {
     /// Sorted finite support ends of the covering profiles (road x, m).
-    edges: Vec<f64>,
-    /// `active[start[k]..start[k + 1]]` are the profiles active on
-    /// [edges[k], edges[k + 1]) (the last interval runs to +∞).
-    start: Vec<u32>,
+    /// Sorted finite support ends e_k of the covering profiles (road x, m), each with
+    /// `start`: `active[cells[k].start..cells[k + 1].start]` are the profiles active on
+    /// [e_k, e_{k+1}) (the last interval runs to +∞). One sentinel cell at the end.
+    /// Edge and start share a cell so that a lookup touches one cache line, not two.
+    cells: Vec<Cell>,
     active: Vec<u32>,
     /// Uniform bucket grid over [edges[0], edges[m − 1]]: `bucket[b]` is the number of
     /// edges ≤ the lower end of bucket b, so the search for x only looks inside its
@@ -186,6 +187,12 @@ struct TyreIndex {
     bucket_inv_width: f64,
     breakpoints: Vec<f64>,
     support_times: Vec<(f64, f64)>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    edge: f64,
+    start: u32,
 }
 
 /// A track driven with a motion by a set of tyres.
@@ -262,7 +269,7 @@ impl Passage {
             return ProfileSample::FLAT;
         }
         let k = k - 1;
-        let (a, b) = (ix.start[k] as usize, ix.start[k + 1] as usize);
+        let (a, b) = (ix.cells[k].start as usize, ix.cells[k + 1].start as usize);
         let mut s = ProfileSample::FLAT;
         for &j in &ix.active[a..b] {
             let p = &self.track.obstacles[j as usize];
@@ -366,14 +373,14 @@ impl Passage {
 }
 
 impl TyreIndex {
-    /// Number of edges ≤ x (0 for NaN), i.e. `edges.partition_point(|&e| e <= x)`.
+    /// Number of edges ≤ x (0 for NaN), i.e. a binary search for x in the edges.
     #[inline]
     fn locate(&self, x: f64) -> usize {
-        let m = self.edges.len();
-        if m == 0 || x.is_nan() || x < self.edges[0] {
+        let m = self.cells.len() - 1;
+        if m == 0 || x.is_nan() || x < self.cells[0].edge {
             return 0;
         }
-        if x >= self.edges[m - 1] {
+        if x >= self.cells[m - 1].edge {
             return m;
         }
         let nb = self.bucket.len() - 1;
@@ -381,7 +388,7 @@ impl TyreIndex {
         let b = (((x - self.bucket_lo) * self.bucket_inv_width) as usize).min(nb - 1);
         let lo = self.bucket[b.saturating_sub(1)] as usize;
         let hi = self.bucket[(b + 2).min(nb)] as usize;
-        lo + self.edges[lo..hi].partition_point(|&e| e <= x)
+        lo + self.cells[lo..hi].partition_point(|c| c.edge <= x)
     }
 }
 
@@ -501,9 +508,18 @@ fn build_index(track: &Track, motion: &Motion, tyre: &Tyre) -> TyreIndex {
         (0.0, 0.0, vec![0, m as u32])
     };
 
+    let mut cells: Vec<Cell> = edges
+        .iter()
+        .zip(&start)
+        .map(|(&edge, &start)| Cell { edge, start })
+        .collect();
+    cells.push(Cell {
+        edge: f64::INFINITY,
+        start: start[m],
+    });
+
     TyreIndex {
-        edges,
-        start,
+        cells,
         active,
         bucket,
         bucket_lo,
@@ -551,16 +567,20 @@ mod tests {
         )
         .unwrap();
         let ix = &p.index[0];
-        let mut xs: Vec<f64> = ix.edges.clone();
-        xs.extend(ix.edges.iter().map(|e| e + 1e-13));
-        xs.extend(ix.edges.iter().map(|e| e - 1e-13));
+        let edges: Vec<f64> = ix.cells[..ix.cells.len() - 1]
+            .iter()
+            .map(|c| c.edge)
+            .collect();
+        let mut xs: Vec<f64> = edges.clone();
+        xs.extend(edges.iter().map(|e| e + 1e-13));
+        xs.extend(edges.iter().map(|e| e - 1e-13));
         xs.extend((0..10_000).map(|k| -1.0 + k as f64 * 1.1e1));
         xs.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2e5]);
         for x in xs {
             let expect = if x.is_nan() {
                 0
             } else {
-                ix.edges.partition_point(|&e| e <= x)
+                edges.partition_point(|&e| e <= x)
             };
             assert_eq!(ix.locate(x), expect, "x = {x}");
         }

@@ -434,3 +434,23 @@ fade = 1
     let again = Track::from_toml_str(&t.to_toml_string().unwrap()).unwrap();
     assert_eq!(t, again);
 }
+
+#[test]
+fn all_shapes_fixture_loads_and_its_csv_equals_the_inline_table() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/tracks/all-shapes.toml"
+    );
+    let t = Track::from_file(std::path::Path::new(path)).unwrap();
+    assert_eq!(t.obstacles.len(), 11);
+    assert_eq!(t.obstacles[0].shape, t.obstacles[1].shape);
+    // The step up and the step down cancel beyond x = 100 m (overlapping profiles add).
+    assert!(t.height(99.0, 0.5).h > 0.119 && t.height(101.0, 0.5).h.abs() < 1e-15);
+    // A missing CSV file is an I/O error naming the file.
+    let e = Track::from_toml_str("[[obstacles]]\nx=0\ntype='tabulated'\ncsv='no-such.csv'\n")
+        .unwrap_err();
+    assert!(
+        matches!(e, RoadError::Io { .. }) && e.to_string().contains("no-such.csv"),
+        "{e}"
+    );
+}
