@@ -43,6 +43,7 @@ pub mod passage;
 pub mod profile;
 pub mod samples;
 pub mod tabulated;
+mod toml_io;
 pub mod track;
 
 pub use error::RoadError;

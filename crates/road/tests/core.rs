@@ -374,9 +374,38 @@ fn toml_errors_name_the_field_and_the_reason() {
             "{e}\n  expected {expect}"
         );
     }
-    // Syntax and type errors come from the TOML parser with line information.
-    let e = Track::from_toml_str("[[obstacles]]\nx = 'ten'\n").unwrap_err();
-    assert!(matches!(e, RoadError::Toml { .. }), "{e}");
+    // Type errors name the field too.
+    for (toml, expect) in [
+        (
+            "[[obstacles]]\nx = 'ten'\n",
+            "obstacles[0].x: expected a number",
+        ),
+        (
+            "[[obstacles]]\nx=1\ntype='haversine'\nheight='abc'\nlength=1\n",
+            "obstacles[0].height: expected a number",
+        ),
+        (
+            "[[obstacles]]\nx=1\ntype='random-iso8608'\nclass='A'\nlength=10\nseed=-3\n",
+            "obstacles[0].seed: expected a non-negative integer",
+        ),
+        (
+            "[[obstacles]]\nx=1\nlateral=3\ntype='haversine'\nheight=0.1\nlength=1\n",
+            "obstacles[0].lateral: expected",
+        ),
+        (
+            "[[obstacles]]\nx=1\ntype='tabulated'\npoints=[[0,0],[1]]\n",
+            "obstacles[0].points[1]: expected [x, h]",
+        ),
+        ("obstacles = 3", "obstacles: expected an array"),
+        ("nme = 'x'", "nme: unknown field"),
+    ] {
+        let e = Track::from_toml_str(toml).unwrap_err();
+        assert!(
+            e.to_string().starts_with(expect),
+            "{e}\n  expected {expect}"
+        );
+    }
+    // Syntax errors come from the TOML parser with line information.
     assert!(matches!(
         Track::from_toml_str("name = "),
         Err(RoadError::Toml { .. })

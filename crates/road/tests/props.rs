@@ -279,3 +279,33 @@ proptest! {
 fn the_valid_fixture_of_the_fuzz_test_loads() {
     assert_eq!(Track::from_toml_str(VALID).unwrap().obstacles.len(), 6);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn tracks_round_trip_through_toml(
+        placed in prop::collection::vec((-100.0f64..100.0, 0u8..4, shape()), 0..8),
+    ) {
+        let obstacles = placed.into_iter().map(|(x, l, c)| Placed {
+            x,
+            lateral: match l { 0 => Lateral::Left, 1 => Lateral::Right, 2 => Lateral::Both, _ => Lateral::Interval { y_min: -0.3, y_max: 0.8 } },
+            shape: c.shape,
+        }).collect();
+        let track = Track { name: "round trip".into(), obstacles };
+        let text = track.to_toml_string().unwrap();
+        // f64 is written in shortest round-trip form: the track comes back identical.
+        prop_assert_eq!(Track::from_toml_str(&text).unwrap(), track);
+    }
+}
+
+#[test]
+fn a_shape_deserializes_on_its_own() {
+    let s: Shape = toml::from_str("type = 'haversine'\nheight = 0.05\nlength = 1").unwrap();
+    assert_eq!(s, Shape::haversine(0.05, 1.0).unwrap());
+    let e = toml::from_str::<Shape>("type = 'haversine'\nheight = -0.05\nlength = 1").unwrap_err();
+    assert!(
+        e.to_string().contains("height: -0.05 m must be positive"),
+        "{e}"
+    );
+}
