@@ -1,5 +1,67 @@
-//! Benchmarks (see the crate README for the figures they back).
+//! Integrator benchmarks: the stiff 47-DOF chain of
+//! `mbs::ode::samples::StiffChain` (one light rod mode at λ ≈ −2 900 s⁻¹)
+//! over 9 s with three base bumps, rtol 1e-6, output every 1 ms, DOPRI5 vs
+//! ESDIRK (finite-difference and analytic Jacobian). The work statistics of
+//! each configuration are printed once before timing.
+
+use mbs::ode::samples::StiffChain;
+use mbs::ode::{Method, Options, Solution, integrate};
 
 fn main() {
+    for (name, method, analytic) in CASES {
+        let sol = run(method, analytic);
+        eprintln!("{name}: {:?}", sol.stats);
+    }
     divan::main();
+}
+
+const CASES: [(&str, Method, bool); 3] = [
+    ("dopri5", Method::Dopri5, false),
+    ("esdirk_fd_jacobian", Method::Esdirk, false),
+    ("esdirk_analytic_jacobian", Method::Esdirk, true),
+];
+
+fn run(method: Method, analytic: bool) -> Solution {
+    let mut chain = StiffChain::benchmark(analytic);
+    let n = chain.mass.len();
+    let times: Vec<f64> = (0..=9000).map(|k| 1e-3 * f64::from(k)).collect();
+    let bps = chain.breakpoints();
+    let opts = Options {
+        method,
+        rtol: 1e-6,
+        atol: 1e-9,
+        ..Options::default()
+    };
+    integrate(&mut chain, 0.0, &vec![0.0; 2 * n], &times, &bps, &opts).expect("integrates")
+}
+
+#[divan::bench(sample_count = 10)]
+fn chain47_9s_dopri5() -> Solution {
+    run(Method::Dopri5, false)
+}
+
+#[divan::bench(sample_count = 10)]
+fn chain47_9s_esdirk_fd_jacobian() -> Solution {
+    run(Method::Esdirk, false)
+}
+
+#[divan::bench(sample_count = 10)]
+fn chain47_9s_esdirk_analytic_jacobian() -> Solution {
+    run(Method::Esdirk, true)
+}
+
+/// One right-hand side of the chain, the unit of the work statistics.
+#[divan::bench]
+fn chain47_rhs(b: divan::Bencher) {
+    use mbs::ode::OdeSystem;
+    let mut chain = StiffChain::benchmark(false);
+    let n = chain.dim();
+    let y: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64).sin()).collect();
+    let mut dy = vec![0.0; n];
+    b.bench_local(|| {
+        chain
+            .rhs(divan::black_box(0.51), divan::black_box(&y), &mut dy)
+            .expect("rhs");
+        divan::black_box(&dy);
+    });
 }

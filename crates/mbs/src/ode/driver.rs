@@ -107,6 +107,12 @@ struct Work {
     g_old: Vec<f64>,
     g_new: Vec<f64>,
     g_tmp: Vec<f64>,
+    /// `armed[i]`: `g_i` has a sign reference and is monitored. A function
+    /// that has just fired (or is exactly 0 at a restart) is disarmed for
+    /// the first step after the restart: the restart state sits within the
+    /// root tolerance of its zero, on either side, and an impact law may
+    /// send the state straight back across it.
+    armed: Vec<bool>,
 }
 
 fn emit(sol: &mut Solution, t: f64, y: &[f64], dy: &[f64]) {
@@ -141,6 +147,7 @@ fn run<S: OdeSystem, M: Stepper>(
         g_old: vec![0.0; ne],
         g_new: vec![0.0; ne],
         g_tmp: vec![0.0; ne],
+        armed: vec![true; ne],
     };
     // Breakpoints strictly inside (t0, t_end]; one at t0 only selects the
     // side on which f(t0) is evaluated.
@@ -213,6 +220,9 @@ fn run<S: OdeSystem, M: Stepper>(
                 }
                 st.restart(sys, tr, &w.y, tr, Restart::Event, &mut stats)?;
                 sys.events(tr, &w.y, &mut w.g_old);
+                for (j, armed) in w.armed.iter_mut().enumerate() {
+                    *armed = j != i && w.g_old[j] != 0.0;
+                }
                 continue;
             }
         }
@@ -223,6 +233,7 @@ fn run<S: OdeSystem, M: Stepper>(
         }
         if ne > 0 {
             std::mem::swap(&mut w.g_old, &mut w.g_new);
+            w.armed.fill(true);
         }
         if is_bp && tb == t_limit && k_out < output_times.len() {
             stats.breakpoints += 1;
@@ -264,6 +275,9 @@ fn locate_earliest<S: OdeSystem, M: Stepper>(
 ) -> Option<(f64, usize, i8)> {
     let mut best: Option<(f64, usize, i8)> = None;
     for i in 0..w.g_old.len() {
+        if !w.armed[i] {
+            continue;
+        }
         let Some(dir) = crossed(w.g_old[i], w.g_new[i]) else {
             continue;
         };

@@ -100,7 +100,7 @@ const NEWTON_TOL: f64 = 0.03;
 const NEWTON_MAX_IT: usize = 7;
 /// A step whose Newton contraction exceeded this refreshes `J` before the
 /// next step.
-const THETA_REFRESH: f64 = 0.3;
+const THETA_REFRESH: f64 = 0.1;
 /// Step growth declined (to keep the LU factors) below this ratio.
 const KEEP_H_RATIO: f64 = 1.2;
 const SAFE: f64 = 0.9;
@@ -118,7 +118,13 @@ pub(crate) struct Esdirk {
     y: Vec<f64>,
     y_prev: Vec<f64>,
     f_cur: Vec<f64>,
+    /// Stage derivatives of the last accepted step (dense output, predictor).
     k: [Vec<f64>; 6],
+    /// Stage derivatives of the step being attempted.
+    kn: [Vec<f64>; 6],
+    /// `k`/`y_prev` describe a step of the current segment (no restart
+    /// since), usable to predict the next step's stages.
+    has_prev: bool,
     psi: Vec<f64>,
     z: Vec<f64>,
     del: Vec<f64>,
@@ -149,6 +155,8 @@ impl Esdirk {
             y_prev: v(),
             f_cur: v(),
             k: [v(), v(), v(), v(), v(), v()],
+            kn: [v(), v(), v(), v(), v(), v()],
+            has_prev: false,
             psi: v(),
             z: v(),
             del: v(),
@@ -181,23 +189,42 @@ impl Esdirk {
         let n = self.y.len();
         let hg = h * GAMMA;
         self.theta_max = 0.0;
-        self.k[0].copy_from_slice(&self.f_cur);
+        self.kn[0].copy_from_slice(&self.f_cur);
+        // Stage predictor: the previous step's dense output extrapolated to
+        // t + c_i h (3rd order), or, right after a restart, ψ_i + hγ k_{i−1}.
+        let h_prev = self.t - self.t_prev;
+        let predict = self.has_prev && h_prev > 0.0;
         for i in 1..6 {
+            let mut bp = [0.0; 6];
+            if predict {
+                let th = 1.0 + C[i] * h / h_prev;
+                for (j, b) in bp.iter_mut().enumerate() {
+                    let [b1, b2, b3] = B_STAR[j];
+                    *b = h_prev * th * (b1 + th * (b2 + th * b3));
+                }
+            }
             for r in 0..n {
                 let mut s = 0.0;
-                for (j, kj) in self.k.iter().enumerate().take(i) {
+                for (j, kj) in self.kn.iter().enumerate().take(i) {
                     s += A[i][j] * kj[r];
                 }
                 self.psi[r] = self.y[r] + h * s;
-                // Predictor: the previous stage derivative.
-                self.z[r] = self.psi[r] + hg * self.k[i - 1][r];
+                self.z[r] = if predict {
+                    let mut e = self.y_prev[r];
+                    for (j, kj) in self.k.iter().enumerate() {
+                        e += bp[j] * kj[r];
+                    }
+                    e
+                } else {
+                    self.psi[r] + hg * self.kn[i - 1][r]
+                };
             }
             let ti = if i == 5 { t_last } else { self.t + C[i] * h };
             if !self.newton(sys, ti, hg, stats)? {
                 return Ok(false);
             }
             let inv = 1.0 / hg;
-            let ki = &mut self.k[i];
+            let ki = &mut self.kn[i];
             for r in 0..n {
                 ki[r] = (self.z[r] - self.psi[r]) * inv;
             }
@@ -278,6 +305,7 @@ impl Stepper for Esdirk {
             self.need_jac = true;
         }
         self.jac_fresh = false;
+        self.has_prev = false;
         self.h_next = match (why, self.opts.h0) {
             (Restart::Initial, Some(h0)) => h0,
             _ => common::initial_step(
@@ -368,7 +396,7 @@ impl Stepper for Esdirk {
             // z holds the last stage = y_new. Filtered error estimate.
             for r in 0..n {
                 let mut s = 0.0;
-                for (j, kj) in self.k.iter().enumerate() {
+                for (j, kj) in self.kn.iter().enumerate() {
                     s += (A[5][j] - BHAT[j]) * kj[r];
                 }
                 self.del[r] = h * s;
@@ -389,7 +417,9 @@ impl Stepper for Esdirk {
             if err <= 1.0 {
                 std::mem::swap(&mut self.y_prev, &mut self.y);
                 self.y.copy_from_slice(&self.z);
+                std::mem::swap(&mut self.k, &mut self.kn);
                 self.f_cur.copy_from_slice(&self.k[5]);
+                self.has_prev = true;
                 self.t_prev = self.t;
                 self.t = t_new;
                 self.t_f = t_last;

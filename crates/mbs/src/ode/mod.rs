@@ -40,8 +40,13 @@
 //! on the new side of zero. The earliest root of all event functions wins;
 //! outputs up to it are written, [`OdeSystem::on_event`] is called and the
 //! integrator restarts there (FSAL derivative and step history are reset;
-//! the implicit method also refreshes its Jacobian). Two sign changes of
-//! the same `g_i` within one step are not seen.
+//! the implicit method also refreshes its Jacobian). The restart state lies
+//! within the root tolerance of the zero, on either side, so the function
+//! that fired (and any that is exactly 0 there) is not monitored during the
+//! first step after the restart; its sign at that step's end becomes the
+//! new reference. Two sign changes of the same `g_i` within one step, or a
+//! second zero of the fired function within the first step after it, are
+//! not seen (that first step starts from the small automatic initial step).
 //!
 //! # Breakpoints
 //! Times where `f` is discontinuous in `t` (road-profile edges). No step
@@ -91,6 +96,7 @@ mod driver;
 mod error;
 mod esdirk;
 mod lu;
+pub mod samples;
 
 pub use error::OdeError;
 

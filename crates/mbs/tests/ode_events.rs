@@ -1,0 +1,190 @@
+//! Events and breakpoints of `mbs::ode`: a bouncing ball against its
+//! closed-form bounce times, a stopping event, and a pulse-forced decay
+//! showing what landing on breakpoints buys.
+
+use mbs::ode::{EventAction, Method, OdeSystem, Options, integrate};
+
+const G: f64 = 9.81; // m/s²
+
+/// A ball dropped from `h0` (m) at rest, restitution `e`: state (h, v),
+/// event g = h; at an impact (falling through 0) v ← −e·v.
+struct Ball {
+    e: f64,
+    stop_at_first: bool,
+}
+impl OdeSystem for Ball {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        dy[0] = y[1];
+        dy[1] = -G;
+        Ok(())
+    }
+    fn n_events(&self) -> usize {
+        1
+    }
+    fn events(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+    fn on_event(&mut self, _t: f64, y: &mut [f64], _i: usize, dir: i8) -> EventAction {
+        if dir < 0 {
+            y[1] = -self.e * y[1];
+        }
+        if self.stop_at_first {
+            EventAction::Stop
+        } else {
+            EventAction::Continue
+        }
+    }
+}
+
+/// Closed-form impact times: t1 = √(2h0/g), then flights of 2·eᵏ·v1/g.
+fn bounce_times(h0: f64, e: f64, until: f64) -> Vec<f64> {
+    let t1 = (2.0 * h0 / G).sqrt();
+    let v1 = G * t1;
+    let mut out = vec![t1];
+    let mut v = v1;
+    loop {
+        v *= e;
+        let next = out[out.len() - 1] + 2.0 * v / G;
+        if next > until {
+            return out;
+        }
+        out.push(next);
+    }
+}
+
+#[test]
+fn bouncing_ball_hits_the_closed_form_times() {
+    let (h0, e, t_end) = (1.0, 0.8, 3.0);
+    let exact = bounce_times(h0, e, t_end);
+    assert_eq!(exact.len(), 6, "the scenario has six impacts before 3 s");
+    let times: Vec<f64> = (1..=300).map(|k| 0.01 * f64::from(k)).collect();
+    for method in [Method::Dopri5, Method::Esdirk] {
+        let opts = Options {
+            method,
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..Options::default()
+        };
+        let mut ball = Ball {
+            e,
+            stop_at_first: false,
+        };
+        let sol = integrate(&mut ball, 0.0, &[h0, 0.0], &times, &[], &opts).expect("integrates");
+        assert_eq!(
+            sol.events.len(),
+            exact.len(),
+            "{method:?}: {:?}",
+            sol.events
+        );
+        assert_eq!(sol.stats.events, exact.len());
+        for (ev, &te) in sol.events.iter().zip(&exact) {
+            assert_eq!(ev.direction, -1);
+            assert_eq!(ev.index, 0);
+            // Between impacts the motion is a quadratic, which both methods
+            // and their interpolants reproduce exactly; what remains is the
+            // 1e-12·max(1,t) root tolerance, the Newton tolerance of ESDIRK
+            // (0.03 of rtol·|y|) and the propagation of the previous impact's
+            // timing error through e·v: 1e-9 s bounds all of that.
+            assert!(
+                (ev.t - te).abs() < 1e-9,
+                "{method:?}: impact {} vs {te}",
+                ev.t
+            );
+        }
+        for y in &sol.y {
+            // Never below the ground by more than the event tolerance times
+            // the impact speed (≈ 4.4 m/s · 1e-12 s), with margin.
+            assert!(y[0] > -1e-9, "{method:?}: height {}", y[0]);
+        }
+        // Output at the requested times only.
+        assert_eq!(sol.t, times);
+    }
+}
+
+#[test]
+fn stop_event_ends_the_solution_at_the_event() {
+    let times: Vec<f64> = (1..=100).map(|k| 0.01 * f64::from(k)).collect();
+    let t1 = (2.0 / G).sqrt();
+    for method in [Method::Dopri5, Method::Esdirk] {
+        let opts = Options {
+            method,
+            ..Options::default()
+        };
+        let mut ball = Ball {
+            e: 0.5,
+            stop_at_first: true,
+        };
+        let sol = integrate(&mut ball, 0.0, &[1.0, 0.0], &times, &[], &opts).expect("integrates");
+        assert_eq!(sol.events.len(), 1);
+        // rtol 1e-6 on a quadratic: the root is exact to the 1e-12 tolerance;
+        // 1e-9 s leaves room for round-off.
+        assert!((sol.events[0].t - t1).abs() < 1e-9);
+        let last = *sol.t.last().expect("outputs before the impact");
+        assert!(last <= sol.events[0].t);
+        assert_eq!(sol.t.len(), (t1 / 0.01).floor() as usize);
+        // The restart state is the post-impact one: v = +e·g·t1.
+        assert!((sol.events[0].y[1] - 0.5 * G * t1).abs() < 1e-6);
+    }
+}
+
+/// y' = −y + u(t), u = 1 on [1, 2), 0 elsewhere, y(0) = 0 (1/s).
+struct Pulse;
+impl OdeSystem for Pulse {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        let u = if (1.0..2.0).contains(&t) { 1.0 } else { 0.0 };
+        dy[0] = -y[0] + u;
+        Ok(())
+    }
+}
+fn pulse_exact(t: f64) -> f64 {
+    if t < 1.0 {
+        0.0
+    } else if t < 2.0 {
+        1.0 - (-(t - 1.0)).exp()
+    } else {
+        (1.0 - (-1.0f64).exp()) * (-(t - 2.0)).exp()
+    }
+}
+
+#[test]
+fn landing_on_breakpoints_pays() {
+    let times: Vec<f64> = (1..=40).map(|k| 0.1 * f64::from(k)).collect();
+    for method in [Method::Dopri5, Method::Esdirk] {
+        let opts = Options {
+            method,
+            rtol: 1e-8,
+            atol: 1e-10,
+            ..Options::default()
+        };
+        let run = |bps: &[f64]| {
+            let sol = integrate(&mut Pulse, 0.0, &[0.0], &times, bps, &opts).expect("integrates");
+            let err = times
+                .iter()
+                .zip(&sol.y)
+                .map(|(&t, y)| (y[0] - pulse_exact(t)).abs())
+                .fold(0.0, f64::max);
+            (err, sol.stats)
+        };
+        let (err_bp, st_bp) = run(&[1.0, 2.0]);
+        let (err_free, st_free) = run(&[]);
+        assert_eq!(st_bp.breakpoints, 2);
+        // With breakpoints each piece is smooth: error-per-step control
+        // gives ≤ N·rtol (N steps, amplitude ≤ 1).
+        let bound = st_bp.steps as f64 * opts.rtol;
+        assert!(err_bp < bound, "{method:?}: {err_bp:e} > {bound:e}");
+        // Without them the zero solution before t = 1 lets the steps grow
+        // until they straddle (or skip) the pulse edges: at least 100× worse,
+        // or paid for with rejected steps.
+        assert!(
+            err_free > 100.0 * err_bp || st_free.rejected > st_bp.rejected + 5,
+            "{method:?}: with {err_bp:e} ({st_bp:?}) without {err_free:e} ({st_free:?})"
+        );
+        eprintln!("{method:?}: with bps {err_bp:e} {st_bp:?}; without {err_free:e} {st_free:?}");
+    }
+}
