@@ -339,7 +339,8 @@ impl Passage {
         }
     }
 
-    /// Sorted, de-duplicated times (s) where h, ḣ or ḧ of tyre i jumps (finite only).
+    /// Sorted, de-duplicated times (s) where h, ḣ or ḧ of tyre i jumps (finite only;
+    /// a profile placed behind the starting position gives negative times).
     ///
     /// # Panics
     /// If `i >= self.tyres().len()`.

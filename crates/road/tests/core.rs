@@ -483,3 +483,21 @@ fn all_shapes_fixture_loads_and_its_csv_equals_the_inline_table() {
         "{e}"
     );
 }
+
+#[test]
+fn accelerating_vehicle_stood_at_rest_before_it_started() {
+    // a = 2 m/s², v0 = 4 m/s at t = 0: it started from rest at t = −2 s at x = −4 m.
+    let m = Motion::new(0.0, 4.0, 2.0).unwrap();
+    let (x, v, a) = m.state(-3.0);
+    assert!((x + 4.0).abs() < 1e-12 && v == 0.0 && a == 0.0);
+    let (x, v, a) = m.state(-2.0);
+    assert!((x + 4.0).abs() < 1e-12 && v.abs() < 1e-12 && a == 2.0);
+    let (x, v, _) = m.state(3.0);
+    assert!((x - 21.0).abs() < 1e-12 && (v - 10.0).abs() < 1e-12);
+    assert_eq!(m.time_at(-5.0), f64::NEG_INFINITY);
+    // time_at inverts state on the moving branch (1e-12 s: a few roundings).
+    for k in 0..100 {
+        let t = -1.99 + k as f64 * 0.1;
+        assert!((m.time_at(m.state(t).0) - t).abs() < 1e-12, "t = {t}");
+    }
+}
