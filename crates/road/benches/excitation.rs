@@ -8,6 +8,7 @@
 //! * `growth`: one tyre on a track of n obstacle II (20 m apart, alternating sides),
 //!   1024 times spread over the whole track, n = 3 and n = 10 000: the ratio shows
 //!   the lookup is logarithmic, not linear.
+//! * `random_road_class_c_100m`: one sample of an ISO 8608 road, O(components).
 
 use divan::{Bencher, black_box, counter::ItemsCount};
 use road::{Lateral, Motion, Passage, Placed, Shape, Track, samples};
@@ -112,6 +113,23 @@ fn growth_on_obstacles(b: Bencher, n: usize) {
         for &t in &ts {
             let e = p.excitation(1, black_box(t));
             acc += e.h + e.hd;
+        }
+        acc
+    });
+}
+
+/// One evaluation of a 100 m class C ISO 8608 road (282 cosines): the cost is
+/// O(components), quoted so that users of random roads can budget for it.
+#[divan::bench]
+fn random_road_class_c_100m(b: Bencher) {
+    use road::{Iso8608Class, Profile, RandomIso8608Params, RandomRoad};
+    let p = RandomIso8608Params::class(Iso8608Class::C, 100.0, 1);
+    let shape = Shape::RandomIso8608(RandomRoad::new(p).expect("valid parameters"));
+    let us: Vec<f64> = times(0.0, 100.0);
+    b.counter(ItemsCount::new(N_TIMES)).bench_local(|| {
+        let mut acc = 0.0;
+        for &u in &us {
+            acc += shape.sample(black_box(u)).h;
         }
         acc
     });
