@@ -118,6 +118,7 @@ pub(crate) enum ElementKind {
         road_tyre: String,
         /// Index among the model's tyres.
         slot: usize,
+        lift_off: bool,
     },
 }
 
@@ -383,7 +384,7 @@ impl Model {
                 });
             }
         }
-        // Topological order from the ground (breadth first).
+        // Topological order from the ground (depth first: every parent before its children).
         let mut order: Vec<usize> = Vec::with_capacity(spec.bodies.len());
         let mut frontier: Vec<&str> = vec![GROUND];
         let mut placed = vec![false; spec.bodies.len()];
@@ -724,6 +725,7 @@ impl Model {
                     stiffness,
                     damping,
                     road_tyre,
+                    lift_off,
                     ..
                 } => {
                     if !(radius.is_finite() && *radius > 0.0) {
@@ -741,6 +743,7 @@ impl Model {
                         damping: nonneg(format!("{p}.damping"), *damping)?,
                         road_tyre: road_tyre.clone(),
                         slot,
+                        lift_off: *lift_off,
                     }
                 }
             };

@@ -170,3 +170,327 @@ pub fn chain(n: usize, kinds: &[JointType], rate: f64) -> Result<Model> {
     }
     b.build()
 }
+
+impl Vehicle7 {
+    /// A trolleybus-like data set (estimates in the spirit of the workspace's
+    /// vehicle data; for tests and benchmarks, not the reference data set).
+    pub fn example() -> Vehicle7 {
+        let (xf, xr) = (3.6, -2.1);
+        let pt = |x: f64, y: f64, k: f64| Point7 { x, y, k };
+        let ty = |name: &str, x: f64, y: f64| Tyre7 {
+            name: name.into(),
+            x,
+            y,
+            k: 1.0e6,
+            b: 500.0,
+        };
+        Vehicle7 {
+            m: 9000.0,
+            m1: 360.0,
+            m2: 360.0,
+            m3: 1500.0,
+            ix: 1.2e4,
+            iy: 1.0e5,
+            i3x: 600.0,
+            dxy: 300.0,
+            front_x: xf,
+            rear_x: xr,
+            front_springs: vec![pt(xf, 0.78, 3.0e5), pt(xf, -0.78, 3.0e5)],
+            rear_springs: vec![
+                pt(xr + 0.35, 0.56, 2.5e5),
+                pt(xr - 0.35, 0.56, 2.5e5),
+                pt(xr + 0.35, -0.56, 2.5e5),
+                pt(xr - 0.35, -0.56, 2.5e5),
+            ],
+            front_dampers: vec![pt(xf + 0.15, 0.7, 1.5e4), pt(xf + 0.15, -0.7, 1.5e4)],
+            rear_dampers: vec![
+                pt(xr + 0.12, 0.66, 1.2e4),
+                pt(xr - 0.12, 0.66, 1.2e4),
+                pt(xr + 0.12, -0.66, 1.2e4),
+                pt(xr - 0.12, -0.66, 1.2e4),
+            ],
+            front_tyres: vec![ty("1", xf, 0.9765), ty("2", xf, -0.9765)],
+            rear_tyres: vec![
+                ty("31", xr, 1.06),
+                ty("32", xr, 0.74),
+                ty("41", xr, -0.74),
+                ty("42", xr, -1.06),
+            ],
+        }
+    }
+}
+
+/// A linear spring or damper of [`Vehicle7`] at (x, y) relative to the sprung
+/// centre of mass (m), with coefficient `k` (N/m or N·s/m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point7 {
+    /// Longitudinal position (m, + forward) relative to the sprung CoG.
+    pub x: f64,
+    /// Lateral position (m, + left) relative to the sprung CoG.
+    pub y: f64,
+    /// Stiffness (N/m) or damping (N·s/m).
+    pub k: f64,
+}
+
+/// A tyre of [`Vehicle7`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tyre7 {
+    /// Road tyre name (e.g. `"31"`).
+    pub name: String,
+    /// Contact point relative to the sprung CoG (m).
+    pub x: f64,
+    /// Lateral position relative to the sprung CoG (m, + left).
+    pub y: f64,
+    /// Radial stiffness (N/m).
+    pub k: f64,
+    /// Radial damping (N·s/m).
+    pub b: f64,
+}
+
+/// Plain-number data of the paper's 7-DOF vehicle (the `linear7` model),
+/// positions relative to the sprung centre of mass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle7 {
+    /// Sprung mass (kg).
+    pub m: f64,
+    /// Left front half-axle mass (kg).
+    pub m1: f64,
+    /// Right front half-axle mass (kg).
+    pub m2: f64,
+    /// Rear axle mass (kg).
+    pub m3: f64,
+    /// Sprung roll inertia about the CoG (kg·m²).
+    pub ix: f64,
+    /// Sprung pitch inertia about the CoG (kg·m²).
+    pub iy: f64,
+    /// Rear axle roll inertia (kg·m²).
+    pub i3x: f64,
+    /// Product of inertia Dxy = ∫xy dm of the sprung mass (kg·m²).
+    pub dxy: f64,
+    /// x (m) of the front axle relative to the sprung CoG.
+    pub front_x: f64,
+    /// x (m) of the rear axle relative to the sprung CoG.
+    pub rear_x: f64,
+    /// Front springs (on the left half axle if y > 0, else the right).
+    pub front_springs: Vec<Point7>,
+    /// Rear springs (on the rear axle).
+    pub rear_springs: Vec<Point7>,
+    /// Front dampers.
+    pub front_dampers: Vec<Point7>,
+    /// Rear dampers.
+    pub rear_dampers: Vec<Point7>,
+    /// Front tyres (left y > 0, right y < 0).
+    pub front_tyres: Vec<Tyre7>,
+    /// Rear tyres.
+    pub rear_tyres: Vec<Tyre7>,
+}
+
+/// Coordinate names of [`vehicle7`] in `linear7`'s order
+/// q = [φ, θ, z, z1, z2, z3, φ3].
+pub const VEHICLE7_COORDINATES: [&str; 7] = [
+    "body.rx",
+    "body.ry",
+    "heave.z",
+    "left.z",
+    "right.z",
+    "rear.z",
+    "rear_roll.rx",
+];
+
+/// The 7-DOF vehicle rebuilt as a multibody model with prismatic and revolute
+/// joints, linear point-to-point elements and bilateral linear tyres.
+///
+/// * Sprung mass: a heave carrier (half the mass) on a PRI3 from the ground,
+///   the body (other half, full inertia with the product −Dxy) on a UNI12 at
+///   the centre of mass: roll φ about x, then pitch θ about the moved y
+///   (nose down positive), so a body point (x, y) moves by `z − xθ + yφ` to
+///   first order, as in `linear7`.
+/// * Front half axles: point-like bodies on PRI3 guides from the ground (the
+///   linear model's axle coordinates are absolute).
+/// * Rear axle: carrier (half mass) on a PRI3, axle (half mass, roll inertia
+///   i3x) on a REV1 through y = 0.
+/// * Springs and dampers: vertical, between body points at the CoG height
+///   and axle points 0.5 m below (free length = design length); tyres at
+///   wheel centres 0.5 m above the road, `lift_off = false`.
+/// * Gravity is zero: with unloaded springs the design position is the
+///   equilibrium, and no preload produces the geometric stiffness that
+///   `linear7` does not have. Differences to `linear7` are then second order
+///   in the amplitude only.
+pub fn vehicle7(p: &Vehicle7) -> Result<Model> {
+    let zc = 1.0;
+    let za = 0.5;
+    let spread = ((p.ix - p.iy).powi(2) + 4.0 * p.dxy * p.dxy).sqrt();
+    let iz = 0.5 * (spread + p.ix + p.iy);
+    let body_inertia = [[p.ix, -p.dxy, 0.0], [-p.dxy, p.iy, 0.0], [0.0, 0.0, iz]];
+    let mut body =
+        BodySpec::new("sprung", 0.5 * p.m, [0.0, 0.0, zc], [1.0; 3]).inertia(body_inertia);
+    let mut heave = BodySpec::new("heave_carrier", 0.5 * p.m, [0.0, 0.0, zc], [1.0; 3]);
+    heave = heave.marker("cog", [0.0, 0.0, zc]);
+    body = body.marker("cog", [0.0, 0.0, zc]);
+    let mut left = BodySpec::new("left_axle", p.m1, [p.front_x, 0.5, za], [1.0; 3]);
+    let mut right = BodySpec::new("right_axle", p.m2, [p.front_x, -0.5, za], [1.0; 3]);
+    let rear_carrier = BodySpec::new("rear_carrier", 0.5 * p.m3, [p.rear_x, 0.0, za], [1.0; 3])
+        .marker("centre", [p.rear_x, 0.0, za]);
+    let mut rear = BodySpec::new(
+        "rear_axle",
+        0.5 * p.m3,
+        [p.rear_x, 0.0, za],
+        [p.i3x, p.i3x, p.i3x],
+    )
+    .marker("centre", [p.rear_x, 0.0, za]);
+    let mut elements = Vec::new();
+    let mut add = |body: &mut BodySpec,
+                   axle: &mut BodySpec,
+                   axle_name: &str,
+                   name: String,
+                   pt: &Point7,
+                   damper: bool| {
+        *body = body
+            .clone()
+            .marker(&format!("{name}_top"), [pt.x, pt.y, zc]);
+        *axle = axle
+            .clone()
+            .marker(&format!("{name}_bottom"), [pt.x, pt.y, za]);
+        let (k, c) = if damper { (0.0, pt.k) } else { (pt.k, 0.0) };
+        elements.push(ElementSpec::linear_spring_damper(
+            &name,
+            MarkerRef::new("sprung", &format!("{name}_top")),
+            MarkerRef::new(axle_name, &format!("{name}_bottom")),
+            None,
+            k,
+            c,
+        ));
+    };
+    for (i, s) in p.front_springs.iter().enumerate() {
+        if s.y > 0.0 {
+            add(
+                &mut body,
+                &mut left,
+                "left_axle",
+                format!("front_spring{i}"),
+                s,
+                false,
+            );
+        } else {
+            add(
+                &mut body,
+                &mut right,
+                "right_axle",
+                format!("front_spring{i}"),
+                s,
+                false,
+            );
+        }
+    }
+    for (i, s) in p.front_dampers.iter().enumerate() {
+        if s.y > 0.0 {
+            add(
+                &mut body,
+                &mut left,
+                "left_axle",
+                format!("front_damper{i}"),
+                s,
+                true,
+            );
+        } else {
+            add(
+                &mut body,
+                &mut right,
+                "right_axle",
+                format!("front_damper{i}"),
+                s,
+                true,
+            );
+        }
+    }
+    for (i, s) in p.rear_springs.iter().enumerate() {
+        add(
+            &mut body,
+            &mut rear,
+            "rear_axle",
+            format!("rear_spring{i}"),
+            s,
+            false,
+        );
+    }
+    for (i, s) in p.rear_dampers.iter().enumerate() {
+        add(
+            &mut body,
+            &mut rear,
+            "rear_axle",
+            format!("rear_damper{i}"),
+            s,
+            true,
+        );
+    }
+    let mut tyres = Vec::new();
+    for t in p.front_tyres.iter().chain(&p.rear_tyres) {
+        let front = p.front_tyres.contains(t);
+        let axle = if !front {
+            "rear_axle"
+        } else if t.y > 0.0 {
+            "left_axle"
+        } else {
+            "right_axle"
+        };
+        let marker = format!("tyre_{}", t.name);
+        match axle {
+            "left_axle" => left = left.marker(&marker, [t.x, t.y, za]),
+            "right_axle" => right = right.marker(&marker, [t.x, t.y, za]),
+            _ => rear = rear.marker(&marker, [t.x, t.y, za]),
+        }
+        tyres.push(ElementSpec::Tyre {
+            name: format!("tyre_{}", t.name),
+            wheel: MarkerRef::new(axle, &marker),
+            radius: za,
+            stiffness: crate::table::Law::linear(t.k),
+            damping: t.b,
+            road_tyre: t.name.clone(),
+            lift_off: false,
+        });
+    }
+    let mut b = ModelBuilder::new("7-DOF vehicle")
+        .gravity([0.0, 0.0, 0.0])
+        .body(heave)
+        .body(body)
+        .body(left)
+        .body(right)
+        .body(rear_carrier)
+        .body(rear)
+        .joint(JointSpec::new(
+            "heave",
+            JointType::Pri3,
+            "ground",
+            "heave_carrier",
+        ))
+        .joint(
+            JointSpec::new("body", JointType::Uni12, "heave_carrier", "sprung")
+                .frames(Some("cog"), Some("cog")),
+        )
+        .joint(JointSpec::new(
+            "left",
+            JointType::Pri3,
+            "ground",
+            "left_axle",
+        ))
+        .joint(JointSpec::new(
+            "right",
+            JointType::Pri3,
+            "ground",
+            "right_axle",
+        ))
+        .joint(JointSpec::new(
+            "rear",
+            JointType::Pri3,
+            "ground",
+            "rear_carrier",
+        ))
+        .joint(
+            JointSpec::new("rear_roll", JointType::Rev1, "rear_carrier", "rear_axle")
+                .frames(Some("centre"), Some("centre")),
+        );
+    for e in elements.into_iter().chain(tyres) {
+        b = b.element(e);
+    }
+    b.build()
+}

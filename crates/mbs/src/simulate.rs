@@ -22,7 +22,7 @@ impl OdeSystem for System {
     }
 
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
-        self.tyre_deflections(t, y, g);
+        self.tyre_events(t, y, g);
     }
 
     fn on_event(&mut self, _t: f64, _y: &mut [f64], i: usize, dir: i8) -> EventAction {

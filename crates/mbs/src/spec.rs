@@ -39,6 +39,10 @@ pub struct ModelSpec {
     pub elements: Vec<ElementSpec>,
 }
 
+fn yes() -> bool {
+    true
+}
+
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
 }
@@ -511,6 +515,11 @@ pub enum ElementSpec {
         damping: f64,
         /// Name of the tyre in the road passage (its position on the road).
         road_tyre: String,
+        /// `true` (default): the force is never negative and the wheel may
+        /// leave the road. `false`: a bilateral linear-analysis tyre,
+        /// `F = stiffness(δ) + damping·δ̇` of either sign, no events.
+        #[serde(default = "yes")]
+        lift_off: bool,
     },
 }
 
@@ -565,6 +574,7 @@ impl ElementSpec {
             stiffness: Law::linear(k),
             damping: c,
             road_tyre: road_tyre.into(),
+            lift_off: true,
         }
     }
 }

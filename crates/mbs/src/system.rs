@@ -51,6 +51,7 @@ pub struct System {
     tau: Vec<f64>,
     out: Vec<Channel>,
     flat: bool,
+    lifts: Vec<bool>,
 }
 
 impl System {
@@ -75,6 +76,16 @@ impl System {
             }
             debug_assert_eq!(road_index.len(), slot + 1);
         }
+        let lifts = model
+            .tyres
+            .iter()
+            .map(|&e| {
+                matches!(
+                    model.elements[e].kind,
+                    ElementKind::Tyre { lift_off: true, .. }
+                )
+            })
+            .collect();
         let ws = Workspace::new(&model);
         let n = model.dof();
         let nt = model.tyres.len();
@@ -89,6 +100,7 @@ impl System {
             tau: vec![0.0; n],
             out: vec![Channel::default(); nc],
             flat: false,
+            lifts,
         })
     }
 
@@ -357,6 +369,7 @@ impl System {
                     stiffness,
                     damping,
                     slot,
+                    lift_off,
                     ..
                 } => {
                     let pc = ws.point(wheel);
@@ -369,11 +382,15 @@ impl System {
                     let delta = h - (pc.z - radius);
                     let deltad = hd - vc.z;
                     let active = match self.mode {
+                        _ if !*lift_off => true,
                         ContactMode::Events => self.contact[*slot],
                         ContactMode::State => delta > 0.0,
                     };
                     let mut f = 0.0;
-                    if active {
+                    if !*lift_off {
+                        f = stiffness.eval(delta).map_err(|x| err(x, "deflection"))?
+                            + damping * deltad;
+                    } else if active {
                         let s = match stiffness.eval(delta) {
                             Ok(s) => s,
                             Err(_) if delta <= 0.0 => 0.0,
@@ -499,6 +516,17 @@ impl System {
                 if slot < g.len() {
                     g[slot] = h - (pc.z - radius);
                 }
+            }
+        }
+    }
+
+    /// Event functions of the tyres: the deflection δ of tyres that may lift
+    /// off, a constant 1 for bilateral ones (which never switch).
+    pub fn tyre_events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        self.tyre_deflections(t, y, g);
+        for (gi, lifts) in g.iter_mut().zip(&self.lifts) {
+            if !lifts {
+                *gi = 1.0;
             }
         }
     }
