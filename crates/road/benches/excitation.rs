@@ -125,8 +125,9 @@ fn random_road_class_c_100m(b: Bencher) {
     use road::{Iso8608Class, Profile, RandomIso8608Params, RandomRoad};
     let p = RandomIso8608Params::class(Iso8608Class::C, 100.0, 1);
     let shape = Shape::RandomIso8608(RandomRoad::new(p).expect("valid parameters"));
-    let us: Vec<f64> = times(0.0, 100.0);
-    b.counter(ItemsCount::new(N_TIMES)).bench_local(|| {
+    // 32 positions per iteration: short samples dodge the scheduler on a shared machine.
+    let us: Vec<f64> = times(0.0, 100.0).into_iter().take(32).collect();
+    b.counter(ItemsCount::new(us.len())).bench_local(|| {
         let mut acc = 0.0;
         for &u in &us {
             acc += shape.sample(black_box(u)).h;
