@@ -1,2 +1,50 @@
 //! The ŠKODA 21 Tr low-floor trolleybus: the 29-body multibody model on `mbs` and
 //! the 7-DOF parameters for `linear7`, derived from one vehicle data set.
+//!
+//! A guided tour:
+//! - [`data`]: the vehicle data model ([`VehicleData`]), loaded from TOML
+//!   (`fixtures/vehicles/skoda-21tr/vehicle.toml` is embedded as
+//!   [`VehicleData::skoda_21tr`]), every item tagged `public` or `estimate`, and
+//!   validated with errors that name the item at fault.
+//! - [`table`]: characteristic tables (piecewise linear or monotone cubic).
+//! - [`elements`]: the force laws (air springs with stops, dampers, tyres with
+//!   lift-off) and the model [`Variant`]s.
+//! - [`topology`]: the 29-body, 29-joint, 47-DOF kinematic tree.
+//! - [`lumping`]: the rules that collapse the tree to the four bodies of the
+//!   7-DOF model; parallel-axis theorem for the inertias.
+//! - [`seven`]: the nonlinear static equilibrium of the lumped vehicle and the
+//!   derived linear 7-DOF set (tangent stiffness at equilibrium, the sheet's
+//!   damper rule), with its modes.
+//! - [`svg`]: the kinematic scheme drawn from the tree.
+//!
+//! Conventions: SI units; vehicle frame x forward, y left, z up; roll φ left
+//! side up positive, pitch θ nose down positive; outputs are displacements from
+//! static equilibrium, positive up. Tyre order: 1 front left, 2 front right,
+//! 31 rear left outer, 32 rear left inner, 41 rear right inner, 42 rear right outer.
+//!
+//! ```
+//! use trolleybus::{VehicleData, seven};
+//! let data = VehicleData::skoda_21tr()?;
+//! let d = seven::derive(&data)?;
+//! // The tyres carry the weight at the computed static equilibrium.
+//! let w = data.total_mass() * data.gravity;
+//! assert!((d.statics.tyre_force_sum() - w).abs() < 1e-9 * w);
+//! // Sprung mass: the car body and everything it carries, half of each rod.
+//! assert!((d.params.m - 9056.5).abs() < 50.0);
+//! # Ok::<(), trolleybus::TrolleybusError>(())
+//! ```
+
+pub mod data;
+pub mod elements;
+mod error;
+pub mod lumping;
+pub mod seven;
+pub mod svg;
+pub mod table;
+pub mod topology;
+
+pub use data::{Source, VehicleData};
+pub use elements::{Linearity, Variant};
+pub use error::TrolleybusError;
+pub use seven::{Derivation, SevenDof};
+pub use topology::{JointKind, Topology};

@@ -1,0 +1,806 @@
+//! The vehicle data model: bodies, characteristic tables, force elements and
+//! their sources, loaded from TOML and validated.
+//!
+//! The reference set is `fixtures/vehicles/skoda-21tr/vehicle.toml`, embedded in
+//! the crate ([`VehicleData::skoda_21tr`]). A user's file has the same schema
+//! ([`VehicleData::from_file`]); everything in it is checked by
+//! [`VehicleData::validate`] before any model is built from it, and each error
+//! names the item at fault.
+//!
+//! Conventions: SI units; vehicle frame x forward, y left, z up, origin on the
+//! road under the centre of the front axle, design position. Inertias are about
+//! the body's own centre of mass in vehicle axes; the product of inertia is
+//! `dxy = ∫ x y dm`, so the inertia tensor is `[[Ix, −Dxy, 0], [−Dxy, Iy, 0], [0, 0, Iz]]`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::TrolleybusError;
+
+/// Where a value comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Source {
+    /// A published fact about the vehicle.
+    Public,
+    /// An engineering estimate.
+    Estimate,
+}
+
+/// Published facts about the vehicle (used for checks and documentation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Facts {
+    /// Source tag.
+    pub source: Source,
+    /// Overall length (m).
+    pub length: f64,
+    /// Overall width (m).
+    pub width: f64,
+    /// Wheelbase (m, > 0).
+    pub wheelbase: f64,
+    /// Kerb mass (kg, > 0): the bodies must add up to it.
+    pub kerb_mass: f64,
+    /// Front track (m).
+    pub front_track: f64,
+    /// Rear track between twin-tyre centres (m).
+    pub rear_track: f64,
+}
+
+/// Static axle loads the mass estimates aim at.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Targets {
+    /// Source tag.
+    pub source: Source,
+    /// Free text.
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Front axle load (kg).
+    pub front_axle_load: f64,
+    /// Rear axle load (kg).
+    pub rear_axle_load: f64,
+}
+
+/// One rigid body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyData {
+    /// Source tag.
+    pub source: Source,
+    /// Free text.
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Mass (kg, > 0).
+    pub mass: f64,
+    /// Centre of mass (m, vehicle frame). Optional for a rod with `ends`
+    /// (then the mid-point).
+    #[serde(default)]
+    pub cog: Option<[f64; 3]>,
+    /// Principal moments [Ix, Iy, Iz] about the own CoG in vehicle axes
+    /// (kg·m², ≥ 0). Optional for a rod with `ends` (then slender rod).
+    #[serde(default)]
+    pub inertia: Option<[f64; 3]>,
+    /// Product of inertia ∫ x y dm about the own CoG (kg·m²).
+    #[serde(default)]
+    pub dxy: f64,
+    /// The two ends of a slender rod (m, vehicle frame).
+    #[serde(default)]
+    pub ends: Option<[[f64; 3]; 2]>,
+}
+
+impl BodyData {
+    /// Centre of mass (m): `cog`, or the mid-point of `ends`.
+    #[must_use]
+    pub fn centre_of_mass(&self) -> Vector3<f64> {
+        match (self.cog, self.ends) {
+            (Some(c), _) => Vector3::from(c),
+            (None, Some([a, b])) => (Vector3::from(a) + Vector3::from(b)) * 0.5,
+            (None, None) => Vector3::zeros(),
+        }
+    }
+
+    /// Inertia tensor about the own CoG in vehicle axes (kg·m²).
+    ///
+    /// Given moments: `[[Ix, −Dxy, 0], [−Dxy, Iy, 0], [0, 0, Iz]]`. A slender rod
+    /// of length L along the unit vector u: `m L²/12 · (E − u uᵀ)`.
+    #[must_use]
+    pub fn inertia_tensor(&self) -> Matrix3<f64> {
+        match (self.inertia, self.ends) {
+            (Some([ix, iy, iz]), _) => {
+                Matrix3::new(ix, -self.dxy, 0.0, -self.dxy, iy, 0.0, 0.0, 0.0, iz)
+            }
+            (None, Some([a, b])) => {
+                let d = Vector3::from(b) - Vector3::from(a);
+                let l = d.norm();
+                if l == 0.0 {
+                    return Matrix3::zeros();
+                }
+                let u = d / l;
+                (Matrix3::identity() - u * u.transpose()) * (self.mass * l * l / 12.0)
+            }
+            (None, None) => Matrix3::zeros(),
+        }
+    }
+}
+
+/// How a table is interpolated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    /// Straight lines between the points.
+    Linear,
+    /// Monotone piecewise cubic Hermite (Fritsch–Carlson), C¹.
+    Pchip,
+}
+
+/// A characteristic f(x), continued outside its range by its end slopes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableData {
+    /// Source tag.
+    pub source: Source,
+    /// Free text (says what x and f are).
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Interpolation rule.
+    pub interpolation: Interpolation,
+    /// Abscissae, strictly increasing, at least 2.
+    pub x: Vec<f64>,
+    /// Force values (N), as many as `x`.
+    pub f: Vec<f64>,
+}
+
+/// Bump and rebound stops shared by every air spring.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopsData {
+    /// Source tag.
+    pub source: Source,
+    /// Free text.
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Compression (m, > 0) at which the bump stop engages.
+    pub bump_at: f64,
+    /// Linear bump-stop coefficient (N/m).
+    pub bump_k1: f64,
+    /// Quadratic bump-stop coefficient (N/m²).
+    pub bump_k2: f64,
+    /// Extension (m, > 0) at which the rebound stop engages.
+    pub rebound_at: f64,
+    /// Rebound-stop stiffness (N/m).
+    pub rebound_k: f64,
+}
+
+/// A two-point force element (air spring or damper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrutData {
+    /// Element name, unique within its list.
+    pub name: String,
+    /// Source tag.
+    pub source: Source,
+    /// Characteristic table name.
+    pub table: String,
+    /// For dampers: the damper-rod body whose prismatic joint carries the force.
+    #[serde(default)]
+    pub rod: Option<String>,
+    /// Body of the upper end.
+    pub upper_body: String,
+    /// Upper end, design position (m).
+    pub upper: [f64; 3],
+    /// Body of the lower end.
+    pub lower_body: String,
+    /// Lower end, design position (m).
+    pub lower: [f64; 3],
+}
+
+impl StrutData {
+    /// Design length (m).
+    #[must_use]
+    pub fn length(&self) -> f64 {
+        (Vector3::from(self.upper) - Vector3::from(self.lower)).norm()
+    }
+}
+
+/// Radial tyre law shared by several tyres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TyreModelData {
+    /// Source tag.
+    pub source: Source,
+    /// Linear coefficient of F = k1 δ + k2 δ² (N/m, > 0).
+    pub k1: f64,
+    /// Quadratic coefficient (N/m², ≥ 0).
+    pub k2: f64,
+    /// Radial damping (N·s/m, ≥ 0).
+    pub damping: f64,
+    /// Wheel-centre height in the design position (m, > 0).
+    pub loaded_radius: f64,
+    /// Deflection in the design position (m, ≥ 0): free radius = loaded + this.
+    pub static_deflection: f64,
+}
+
+/// One tyre (point contact below its wheel's centre).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TyreData {
+    /// Paper's index: 1, 2, 31, 32, 41, 42.
+    pub name: String,
+    /// Wheel body; its CoG is the wheel centre.
+    pub wheel: String,
+    /// Key into `[tyre_models]`.
+    pub model: String,
+}
+
+/// A linear three-direction bushing joining two bodies at one point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BushingData {
+    /// Name.
+    pub name: String,
+    /// Source tag.
+    pub source: Source,
+    /// The body whose end this bushing is (a rod end, a damper top eye).
+    pub body_a: String,
+    /// The body it bears on.
+    pub body_b: String,
+    /// Common point in the design position (m).
+    pub point: [f64; 3],
+    /// Stiffness per direction (N/m, > 0).
+    pub stiffness: f64,
+    /// Damping per direction (N·s/m, ≥ 0).
+    pub damping: f64,
+}
+
+/// A linear spring-damper on one joint coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MountData {
+    /// Source tag.
+    pub source: Source,
+    /// Free text.
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Stiffness (N/m, > 0).
+    pub stiffness: f64,
+    /// Damping (N·s/m, ≥ 0).
+    pub damping: f64,
+}
+
+/// Steering elements.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringData {
+    /// Source tag.
+    pub source: Source,
+    /// Free text.
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Driver's hands on the column (N·m/rad).
+    pub hands_stiffness: f64,
+    /// (N·m·s/rad).
+    pub hands_damping: f64,
+    /// Column : drop arm angle ratio (> 0).
+    pub gear_ratio: f64,
+    /// Gear stiffness at the drop arm (N·m/rad, > 0).
+    pub gear_stiffness: f64,
+    /// Drop-arm pivot (m).
+    pub drop_arm_pivot: [f64; 3],
+}
+
+/// The whole vehicle data set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleData {
+    /// Schema version (1).
+    pub schema: u32,
+    /// Vehicle name.
+    pub name: String,
+    /// Gravitational acceleration (m/s², > 0).
+    pub gravity: f64,
+    /// Public facts.
+    pub facts: Facts,
+    /// Target axle loads.
+    pub targets: Targets,
+    /// Bodies by name.
+    pub bodies: BTreeMap<String, BodyData>,
+    /// Tables by name.
+    pub tables: BTreeMap<String, TableData>,
+    /// Air-spring stops.
+    pub air_spring_stops: StopsData,
+    /// Air springs.
+    pub air_springs: Vec<StrutData>,
+    /// Dampers.
+    pub dampers: Vec<StrutData>,
+    /// Tyre laws by name.
+    pub tyre_models: BTreeMap<String, TyreModelData>,
+    /// Tyres in the workspace order.
+    pub tyres: Vec<TyreData>,
+    /// Bushings.
+    pub bushings: Vec<BushingData>,
+    /// Joint mounts by body name (`traction_motor`, `driver_seat`).
+    pub mounts: BTreeMap<String, MountData>,
+    /// Steering.
+    pub steering: SteeringData,
+}
+
+/// The reference data set, embedded at compile time.
+pub const SKODA_21TR_TOML: &str =
+    include_str!("../../../fixtures/vehicles/skoda-21tr/vehicle.toml");
+
+/// Relative tolerance of the kerb-mass check: the sheet gives masses to 1 kg
+/// in 10 950 kg, so a sum that differs by more than 0.1 % is a transcription error.
+const KERB_MASS_RTOL: f64 = 1e-3;
+
+impl VehicleData {
+    /// The ŠKODA 21 Tr reference set (embedded `vehicle.toml`), validated.
+    ///
+    /// # Errors
+    /// Only if the embedded file were broken (a test guards it).
+    pub fn skoda_21tr() -> Result<VehicleData, TrolleybusError> {
+        Self::from_toml_str_named(SKODA_21TR_TOML, "<embedded skoda-21tr>")
+    }
+
+    /// Parses and validates a vehicle from TOML text.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::Parse`] for bad TOML, any validation error otherwise.
+    pub fn from_toml_str(s: &str) -> Result<VehicleData, TrolleybusError> {
+        Self::from_toml_str_named(s, "<string>")
+    }
+
+    /// Reads, parses and validates a vehicle file.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::Io`] if unreadable, then as [`Self::from_toml_str`].
+    pub fn from_file(path: impl AsRef<Path>) -> Result<VehicleData, TrolleybusError> {
+        let path = path.as_ref();
+        let s = std::fs::read_to_string(path).map_err(|source| TrolleybusError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str_named(&s, &path.display().to_string())
+    }
+
+    fn from_toml_str_named(s: &str, origin: &str) -> Result<VehicleData, TrolleybusError> {
+        let v: VehicleData = toml::from_str(s).map_err(|e| TrolleybusError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        v.validate()?;
+        Ok(v)
+    }
+
+    /// Serialises back to TOML (round-trips through [`Self::from_toml_str`]).
+    ///
+    /// # Errors
+    /// [`TrolleybusError::Parse`] if serialisation fails (it does not for valid data).
+    pub fn to_toml_string(&self) -> Result<String, TrolleybusError> {
+        toml::to_string(self).map_err(|e| TrolleybusError::Parse {
+            origin: "<serialise>".to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// A body by name.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::MissingBody`] naming `item` as the referrer.
+    pub fn body(&self, item: &str, name: &str) -> Result<&BodyData, TrolleybusError> {
+        self.bodies
+            .get(name)
+            .ok_or_else(|| TrolleybusError::MissingBody {
+                item: item.to_string(),
+                body: name.to_string(),
+            })
+    }
+
+    /// A table by name.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::MissingTable`] naming `item` as the referrer.
+    pub fn table(&self, item: &str, name: &str) -> Result<&TableData, TrolleybusError> {
+        self.tables
+            .get(name)
+            .ok_or_else(|| TrolleybusError::MissingTable {
+                item: item.to_string(),
+                table: name.to_string(),
+            })
+    }
+
+    /// A tyre's law.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::MissingItem`] if the model name is unknown.
+    pub fn tyre_model(&self, tyre: &TyreData) -> Result<&TyreModelData, TrolleybusError> {
+        self.tyre_models
+            .get(&tyre.model)
+            .ok_or_else(|| TrolleybusError::MissingItem {
+                item: format!("tyres[{}].model", tyre.name),
+                name: format!("tyre_models.{}", tyre.model),
+            })
+    }
+
+    /// Total mass of all bodies (kg).
+    #[must_use]
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.values().map(|b| b.mass).sum()
+    }
+
+    /// Checks every reference, range and geometric condition; the first
+    /// violation is returned, naming its item.
+    ///
+    /// # Errors
+    /// Any [`TrolleybusError`] validation variant.
+    pub fn validate(&self) -> Result<(), TrolleybusError> {
+        positive("gravity", self.gravity)?;
+        positive("facts.wheelbase", self.facts.wheelbase)?;
+        positive("facts.kerb_mass", self.facts.kerb_mass)?;
+        for (name, b) in &self.bodies {
+            let field = format!("bodies.{name}");
+            positive(&format!("{field}.mass"), b.mass)?;
+            if b.cog.is_none() && b.ends.is_none() {
+                return Err(TrolleybusError::MissingItem {
+                    item: field,
+                    name: "cog (or ends for a rod)".to_string(),
+                });
+            }
+            if b.inertia.is_none() && b.ends.is_none() {
+                return Err(TrolleybusError::MissingItem {
+                    item: field,
+                    name: "inertia (or ends for a rod)".to_string(),
+                });
+            }
+            if let Some(c) = b.cog {
+                finite3(&format!("{field}.cog"), c)?;
+            }
+            if let Some(i) = b.inertia {
+                for (k, v) in i.iter().enumerate() {
+                    non_negative(&format!("{field}.inertia[{k}]"), *v)?;
+                }
+                // Triangle inequality of a physical inertia tensor's principal moments
+                // (the dxy coupling is checked by positive semi-definiteness below).
+            }
+            finite(&format!("{field}.dxy"), b.dxy)?;
+            if let Some([a, e]) = b.ends {
+                finite3(&format!("{field}.ends[0]"), a)?;
+                finite3(&format!("{field}.ends[1]"), e)?;
+                if a == e {
+                    return Err(coincident(&field, a));
+                }
+            }
+            let j = b.inertia_tensor();
+            // Positive semi-definite within round-off of the largest moment.
+            let scale = j.abs().max().max(1.0);
+            if j.symmetric_eigenvalues().min() < -1e-12 * scale {
+                return Err(TrolleybusError::OutOfRange {
+                    field: format!("{field}.dxy"),
+                    value: b.dxy,
+                    reason: "the inertia tensor is not positive semi-definite".to_string(),
+                });
+            }
+        }
+        let total = self.total_mass();
+        if ((total - self.facts.kerb_mass) / self.facts.kerb_mass).abs() > KERB_MASS_RTOL {
+            return Err(TrolleybusError::OutOfRange {
+                field: "bodies (sum of masses)".to_string(),
+                value: total,
+                reason: format!(
+                    "differs from facts.kerb_mass = {} kg by more than 0.1 %",
+                    self.facts.kerb_mass
+                ),
+            });
+        }
+        for (name, t) in &self.tables {
+            validate_table(name, t)?;
+        }
+        let s = &self.air_spring_stops;
+        positive("air_spring_stops.bump_at", s.bump_at)?;
+        positive("air_spring_stops.rebound_at", s.rebound_at)?;
+        non_negative("air_spring_stops.bump_k1", s.bump_k1)?;
+        non_negative("air_spring_stops.bump_k2", s.bump_k2)?;
+        non_negative("air_spring_stops.rebound_k", s.rebound_k)?;
+        for (list, struts) in [
+            ("air_springs", &self.air_springs),
+            ("dampers", &self.dampers),
+        ] {
+            for e in struts {
+                let item = format!("{list}[{}]", e.name);
+                self.table(&format!("{item}.table"), &e.table)?;
+                self.body(&format!("{item}.upper_body"), &e.upper_body)?;
+                self.body(&format!("{item}.lower_body"), &e.lower_body)?;
+                if let Some(rod) = &e.rod {
+                    self.body(&format!("{item}.rod"), rod)?;
+                } else if list == "dampers" {
+                    return Err(TrolleybusError::MissingItem {
+                        item,
+                        name: "rod".to_string(),
+                    });
+                }
+                finite3(&format!("{item}.upper"), e.upper)?;
+                finite3(&format!("{item}.lower"), e.lower)?;
+                if e.length() < 1e-9 {
+                    return Err(coincident(&item, e.upper));
+                }
+                if e.upper_body == e.lower_body {
+                    return Err(TrolleybusError::OutOfRange {
+                        field: format!("{item}.lower_body"),
+                        value: f64::NAN,
+                        reason: format!("both ends on `{}`", e.upper_body),
+                    });
+                }
+            }
+        }
+        for (name, m) in &self.tyre_models {
+            let f = format!("tyre_models.{name}");
+            positive(&format!("{f}.k1"), m.k1)?;
+            non_negative(&format!("{f}.k2"), m.k2)?;
+            non_negative(&format!("{f}.damping"), m.damping)?;
+            positive(&format!("{f}.loaded_radius"), m.loaded_radius)?;
+            non_negative(&format!("{f}.static_deflection"), m.static_deflection)?;
+        }
+        if self.tyres.is_empty() {
+            return Err(TrolleybusError::MissingItem {
+                item: "tyres".to_string(),
+                name: "at least one tyre".to_string(),
+            });
+        }
+        for t in &self.tyres {
+            let item = format!("tyres[{}]", t.name);
+            let wheel = self.body(&format!("{item}.wheel"), &t.wheel)?;
+            self.tyre_model(t)?;
+            let z = wheel.centre_of_mass().z;
+            if z <= 0.0 {
+                return Err(TrolleybusError::WheelBelowRoad {
+                    tyre: t.name.clone(),
+                    wheel: t.wheel.clone(),
+                    z,
+                });
+            }
+        }
+        for b in &self.bushings {
+            let item = format!("bushings[{}]", b.name);
+            self.body(&format!("{item}.body_a"), &b.body_a)?;
+            self.body(&format!("{item}.body_b"), &b.body_b)?;
+            finite3(&format!("{item}.point"), b.point)?;
+            positive(&format!("{item}.stiffness"), b.stiffness)?;
+            non_negative(&format!("{item}.damping"), b.damping)?;
+        }
+        for (name, m) in &self.mounts {
+            self.body(&format!("mounts.{name}"), name)?;
+            positive(&format!("mounts.{name}.stiffness"), m.stiffness)?;
+            non_negative(&format!("mounts.{name}.damping"), m.damping)?;
+        }
+        let st = &self.steering;
+        non_negative("steering.hands_stiffness", st.hands_stiffness)?;
+        non_negative("steering.hands_damping", st.hands_damping)?;
+        positive("steering.gear_ratio", st.gear_ratio)?;
+        positive("steering.gear_stiffness", st.gear_stiffness)?;
+        finite3("steering.drop_arm_pivot", st.drop_arm_pivot)?;
+        Ok(())
+    }
+}
+
+fn coincident(item: &str, p: [f64; 3]) -> TrolleybusError {
+    TrolleybusError::CoincidentEnds {
+        item: item.to_string(),
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), TrolleybusError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(TrolleybusError::OutOfRange {
+            field: field.to_string(),
+            value: v,
+            reason: "must be finite".to_string(),
+        })
+    }
+}
+
+fn finite3(field: &str, v: [f64; 3]) -> Result<(), TrolleybusError> {
+    for (k, c) in v.iter().enumerate() {
+        finite(&format!("{field}[{k}]"), *c)?;
+    }
+    Ok(())
+}
+
+fn positive(field: &str, v: f64) -> Result<(), TrolleybusError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(TrolleybusError::OutOfRange {
+            field: field.to_string(),
+            value: v,
+            reason: "must be finite and > 0".to_string(),
+        })
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), TrolleybusError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(TrolleybusError::OutOfRange {
+            field: field.to_string(),
+            value: v,
+            reason: "must be finite and ≥ 0".to_string(),
+        })
+    }
+}
+
+fn validate_table(name: &str, t: &TableData) -> Result<(), TrolleybusError> {
+    let bad = |reason: String| TrolleybusError::InvalidTable {
+        table: name.to_string(),
+        reason,
+    };
+    if t.x.len() < 2 {
+        return Err(bad(format!("needs at least 2 points, has {}", t.x.len())));
+    }
+    if t.x.len() != t.f.len() {
+        return Err(bad(format!(
+            "x has {} values but f has {}",
+            t.x.len(),
+            t.f.len()
+        )));
+    }
+    for (k, (x, f)) in t.x.iter().zip(&t.f).enumerate() {
+        if !x.is_finite() || !f.is_finite() {
+            return Err(bad(format!("point {k} is not finite")));
+        }
+    }
+    for k in 1..t.x.len() {
+        if t.x[k] <= t.x[k - 1] {
+            return Err(bad(format!(
+                "x must increase strictly: x[{}] = {} ≤ x[{}] = {}",
+                k,
+                t.x[k],
+                k - 1,
+                t.x[k - 1]
+            )));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reference() -> VehicleData {
+        match VehicleData::skoda_21tr() {
+            Ok(v) => v,
+            Err(e) => panic!("embedded data invalid: {e}"),
+        }
+    }
+
+    #[test]
+    fn embedded_set_is_valid_and_has_29_bodies() {
+        let v = reference();
+        assert_eq!(v.bodies.len(), 29);
+        assert_eq!(v.tyres.len(), 6);
+        assert_eq!(v.air_springs.len(), 6);
+        assert_eq!(v.dampers.len(), 6);
+    }
+
+    #[test]
+    fn masses_add_up_to_the_public_kerb_mass() {
+        let v = reference();
+        // The sheet's masses are integers that add up exactly to 10 950 kg;
+        // 1e-9 kg covers summation round-off only.
+        assert!((v.total_mass() - 10_950.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let v = reference();
+        let s = v.to_toml_string().expect("serialise");
+        let back = VehicleData::from_toml_str(&s).expect("parse back");
+        assert_eq!(v, back);
+    }
+
+    #[test]
+    fn slender_rod_inertia_is_ml2_over_12_normal_to_the_rod() {
+        let v = reference();
+        let rod = &v.bodies["tie_rod"];
+        let j = rod.inertia_tensor();
+        let l: f64 = 1.6; // ends at y = ±0.80
+        let i = 15.0 * l * l / 12.0;
+        // Closed form; 1e-12 relative covers round-off of the outer product.
+        assert!((j[(0, 0)] - i).abs() < 1e-12 * i);
+        assert!(j[(1, 1)].abs() < 1e-12 * i);
+        assert!((j[(2, 2)] - i).abs() < 1e-12 * i);
+        let c = rod.centre_of_mass();
+        assert!((c.x + 0.25).abs() < 1e-15 && c.y.abs() < 1e-15);
+    }
+
+    fn edit(f: impl FnOnce(&mut VehicleData)) -> Result<VehicleData, TrolleybusError> {
+        let mut v = reference();
+        f(&mut v);
+        let s = v.to_toml_string()?;
+        VehicleData::from_toml_str(&s)
+    }
+
+    #[test]
+    fn missing_table_names_the_spring() {
+        let r = edit(|v| {
+            v.tables.remove("air_spring_rear");
+        });
+        match r {
+            Err(TrolleybusError::MissingTable { item, table }) => {
+                assert_eq!(item, "air_springs[rear_front_left].table");
+                assert_eq!(table, "air_spring_rear");
+            }
+            other => panic!("expected MissingTable, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn coincident_spring_ends_name_the_spring() {
+        let r = edit(|v| {
+            v.air_springs[1].lower = v.air_springs[1].upper;
+        });
+        match r {
+            Err(TrolleybusError::CoincidentEnds { item, .. }) => {
+                assert_eq!(item, "air_springs[front_right]");
+            }
+            other => panic!("expected CoincidentEnds, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn wheel_below_road_names_tyre_and_wheel() {
+        let r = edit(|v| {
+            if let Some(b) = v.bodies.get_mut("rear_wheel_41") {
+                b.cog = Some([-5.70, -0.74, -0.01]);
+            }
+        });
+        match r {
+            Err(TrolleybusError::WheelBelowRoad { tyre, wheel, z }) => {
+                assert_eq!(tyre, "41");
+                assert_eq!(wheel, "rear_wheel_41");
+                assert!(z < 0.0);
+            }
+            other => panic!("expected WheelBelowRoad, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn toml_with_a_missing_section_is_a_parse_error_naming_it() {
+        let s = SKODA_21TR_TOML.replace("[steering]", "[steerin]");
+        match VehicleData::from_toml_str(&s) {
+            Err(TrolleybusError::Parse { message, .. }) => {
+                assert!(message.contains("steerin") || message.contains("steering"));
+            }
+            other => panic!("expected Parse, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn unsorted_table_is_rejected() {
+        let r = edit(|v| {
+            if let Some(t) = v.tables.get_mut("damper_front") {
+                t.x.swap(2, 3);
+            }
+        });
+        assert!(
+            matches!(r, Err(TrolleybusError::InvalidTable { table, .. }) if table == "damper_front")
+        );
+    }
+
+    #[test]
+    fn missing_file_is_an_io_error_with_the_path() {
+        let r = VehicleData::from_file("/nonexistent/vehicle.toml");
+        assert!(
+            matches!(r, Err(TrolleybusError::Io { path, .. }) if path.ends_with("vehicle.toml"))
+        );
+    }
+}

@@ -1,0 +1,108 @@
+//! The crate's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while loading, validating, lumping or
+/// assembling the trolleybus. Every variant names the item it is about.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrolleybusError {
+    /// The vehicle file could not be read.
+    #[error("cannot read vehicle file {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// The vehicle file is not valid TOML for the data model.
+    #[error("cannot parse vehicle data {origin}: {message}")]
+    Parse {
+        /// File path, or `<embedded>` / `<string>`.
+        origin: String,
+        /// The TOML decoder's message (it names the offending key).
+        message: String,
+    },
+    /// An item refers to a table that is not in `[tables]`.
+    #[error("{item}: table `{table}` is missing from [tables]")]
+    MissingTable {
+        /// The referring item, e.g. `air_springs[front_left].table`.
+        item: String,
+        /// The table name it asks for.
+        table: String,
+    },
+    /// An item refers to a body that is not in `[bodies]`.
+    #[error("{item}: body `{body}` is missing from [bodies]")]
+    MissingBody {
+        /// The referring item, or `topology` for a body the 29-body model needs.
+        item: String,
+        /// The body name.
+        body: String,
+    },
+    /// An item refers to a tyre model or mount that does not exist.
+    #[error("{item}: `{name}` is missing")]
+    MissingItem {
+        /// The referring item.
+        item: String,
+        /// What it asks for.
+        name: String,
+    },
+    /// A spring, damper or rod whose two ends coincide (no line of action).
+    #[error("{item}: its ends coincide at ({x}, {y}, {z}) m")]
+    CoincidentEnds {
+        /// The element, e.g. `air_springs[rear_left]`.
+        item: String,
+        /// The common point, x (m).
+        x: f64,
+        /// y (m).
+        y: f64,
+        /// z (m).
+        z: f64,
+    },
+    /// A wheel centre at or below the road surface z = 0.
+    #[error("tyre {tyre}: the centre of wheel `{wheel}` is at z = {z} m, at or below the road")]
+    WheelBelowRoad {
+        /// Tyre name (1, 2, 31, ...).
+        tyre: String,
+        /// Wheel body.
+        wheel: String,
+        /// Its centre height (m).
+        z: f64,
+    },
+    /// A characteristic table that cannot be interpolated.
+    #[error("table `{table}`: {reason}")]
+    InvalidTable {
+        /// The table name.
+        table: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A number outside its allowed range (mass ≤ 0, negative stiffness, NaN ...).
+    #[error("{field} = {value}: {reason}")]
+    OutOfRange {
+        /// Field path, e.g. `bodies.car_body.mass`.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// The allowed range.
+        reason: String,
+    },
+    /// A static equilibrium iteration that did not converge.
+    #[error(
+        "static equilibrium of the {model} did not converge: residual {residual} after {iterations} iterations"
+    )]
+    Equilibrium {
+        /// Which model.
+        model: String,
+        /// Last residual norm (N or N·m).
+        residual: f64,
+        /// Iterations spent.
+        iterations: usize,
+    },
+    /// A part of the crate that is not implemented yet (see the README).
+    #[error("not implemented: {what}")]
+    Unimplemented {
+        /// What is missing and why.
+        what: String,
+    },
+}

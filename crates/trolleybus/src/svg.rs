@@ -1,0 +1,1 @@
+//! The kinematic scheme of the multibody model as SVG, drawn from the tree.
