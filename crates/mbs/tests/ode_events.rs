@@ -29,7 +29,7 @@ impl OdeSystem for Ball {
     }
     fn on_event(&mut self, _t: f64, y: &mut [f64], _i: usize, dir: i8) -> EventAction {
         if dir < 0 {
-            y[1] = -self.e * y[1];
+            y[1] *= -self.e;
         }
         if self.stop_at_first {
             EventAction::Stop

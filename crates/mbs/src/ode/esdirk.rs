@@ -20,7 +20,7 @@
 //! iterations.
 
 use super::common::{self, Restart, Stepper, clip_to_limit, h_floor, sys_err};
-use super::lu::Lu;
+use super::lu::NewtonMatrix;
 use super::{OdeError, OdeSystem, Options, Stats};
 use nalgebra::DMatrix;
 
@@ -131,7 +131,7 @@ pub(crate) struct Esdirk {
     fz: Vec<f64>,
     sk: Vec<f64>,
     jac: DMatrix<f64>,
-    lu: Lu,
+    lu: NewtonMatrix,
     /// Step size of the current LU factors (NaN: none).
     lu_h: f64,
     /// `J` was evaluated at the current state.
@@ -163,7 +163,7 @@ impl Esdirk {
             fz: v(),
             sk: v(),
             jac: DMatrix::zeros(n, n),
-            lu: Lu::new(n),
+            lu: NewtonMatrix::new(n),
             lu_h: f64::NAN,
             jac_fresh: false,
             need_jac: true,
@@ -248,7 +248,7 @@ impl Esdirk {
             for r in 0..n {
                 self.del[r] = self.psi[r] + hg * self.fz[r] - self.z[r];
             }
-            self.lu.solve(&mut self.del);
+            self.lu.solve(self.jac.as_slice(), &mut self.del);
             for r in 0..n {
                 self.z[r] += self.del[r];
             }
@@ -362,11 +362,7 @@ impl Stepper for Esdirk {
             }
             if self.lu_h != h {
                 stats.lu_decompositions += 1;
-                if self
-                    .lu
-                    .factor_shifted(h * GAMMA, self.jac.as_slice())
-                    .is_err()
-                {
+                if self.lu.factor(h * GAMMA, self.jac.as_slice()).is_err() {
                     self.lu_h = f64::NAN;
                     stats.rejected += 1;
                     last_rejected = true;
@@ -402,7 +398,7 @@ impl Stepper for Esdirk {
                 self.del[r] = h * s;
                 self.sk[r] = self.opts.atol + self.opts.rtol * self.y[r].abs().max(self.z[r].abs());
             }
-            self.lu.solve(&mut self.del);
+            self.lu.solve(self.jac.as_slice(), &mut self.del);
             let err = self.wrms(&self.del);
             if !err.is_finite() {
                 stats.rejected += 1;
