@@ -185,6 +185,12 @@ impl RandomIso8608Params {
 /// A generated ISO 8608 road: its parameters and the cosines drawn from the seed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RandomRoad {
+    /// Boxed so that a [`crate::Shape`] stays small (cache lines in the passage lookup).
+    d: Box<RandomRoadData>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct RandomRoadData {
     params: RandomIso8608Params,
     amplitude: Vec<f64>,
     /// Angular spatial frequencies 2π·n_k (rad/m).
@@ -212,45 +218,53 @@ impl RandomRoad {
             phase.push(std::f64::consts::TAU * phi);
         }
         Ok(RandomRoad {
-            params,
-            amplitude,
-            omega,
-            phase,
+            d: Box::new(RandomRoadData {
+                params,
+                amplitude,
+                omega,
+                phase,
+            }),
         })
     }
 
     /// The parameters it was generated from.
     #[must_use]
     pub fn params(&self) -> &RandomIso8608Params {
-        &self.params
+        &self.d.params
     }
 
     /// The drawn spatial frequencies n_k (cycles/m).
     pub fn frequencies(&self) -> impl Iterator<Item = f64> + '_ {
-        self.omega.iter().map(|w| w / std::f64::consts::TAU)
+        self.d.omega.iter().map(|w| w / std::f64::consts::TAU)
     }
 
     /// The cosine amplitudes A_k (m).
     #[must_use]
     pub fn amplitudes(&self) -> &[f64] {
-        &self.amplitude
+        &self.d.amplitude
     }
 
     /// h, h', h'' at `u` (flat outside [0, L)); cost O(components).
     #[must_use]
     pub fn sample(&self, u: f64) -> ProfileSample {
-        let l = self.params.length;
+        let l = self.d.params.length;
         if !(u >= 0.0 && u < l) {
             return ProfileSample::FLAT;
         }
         let (mut h, mut dh, mut ddh) = (0.0, 0.0, 0.0);
-        for ((&a, &w), &p) in self.amplitude.iter().zip(&self.omega).zip(&self.phase) {
+        for ((&a, &w), &p) in self
+            .d
+            .amplitude
+            .iter()
+            .zip(&self.d.omega)
+            .zip(&self.d.phase)
+        {
             let (s, c) = sin_cos(w * u + p);
             h += a * c;
             dh -= a * w * s;
             ddh -= a * w * w * c;
         }
-        let f = self.params.fade;
+        let f = self.d.params.fade;
         let (win, dwin, ddwin) = if f > 0.0 && u < f {
             window(u, f)
         } else if f > 0.0 && u >= l - f {
@@ -269,14 +283,14 @@ impl RandomRoad {
     /// [0, L].
     #[must_use]
     pub fn support(&self) -> (f64, f64) {
-        (0.0, self.params.length)
+        (0.0, self.d.params.length)
     }
 
     /// 0 and L (h or h'' jumps), and f, L − f when fading (h'' jumps).
     #[must_use]
     pub fn breakpoints(&self) -> Vec<f64> {
-        let l = self.params.length;
-        let f = self.params.fade;
+        let l = self.d.params.length;
+        let f = self.d.params.fade;
         if f > 0.0 {
             let mut b = vec![0.0, f, l - f, l];
             b.dedup();

@@ -212,8 +212,8 @@ impl Passage {
     pub fn new(track: Track, motion: Motion, tyres: Vec<Tyre>) -> Result<Passage, RoadError> {
         track.validate()?;
         motion.validate()?;
-        if track.obstacles.len() > u32::MAX as usize {
-            return Err(RoadError::invalid("obstacles", "more than 2³² obstacles"));
+        if track.obstacles.len() >= 1 << 29 {
+            return Err(RoadError::invalid("obstacles", "2²⁹ or more obstacles"));
         }
         for (i, t) in tyres.iter().enumerate() {
             let p = format!("tyres[{i}]");
@@ -264,12 +264,7 @@ impl Passage {
     #[must_use]
     pub fn profile_at(&self, i: usize, x: f64) -> ProfileSample {
         let ix = &self.index[i];
-        let k = ix.locate(x);
-        if k == 0 {
-            return ProfileSample::FLAT;
-        }
-        let k = k - 1;
-        let (a, b) = (ix.cells[k].start as usize, ix.cells[k + 1].start as usize);
+        let (a, b) = ix.active_range(x);
         let mut s = ProfileSample::FLAT;
         for &j in &ix.active[a..b] {
             let p = &self.track.obstacles[j as usize];
@@ -373,7 +368,32 @@ impl Passage {
     }
 }
 
+/// Top bit of a bucket entry: the road is flat all over this bucket and its two
+/// neighbours, so a lookup there can stop after one read.
+const FLAT_BUCKET: u32 = 1 << 31;
+
 impl TyreIndex {
+    /// Bounds of the active-profile list at road position x (empty on flat road).
+    #[inline]
+    fn active_range(&self, x: f64) -> (usize, usize) {
+        let m = self.cells.len() - 1;
+        if m >= 2 && x >= self.cells[0].edge && x < self.cells[m - 1].edge {
+            let nb = self.bucket.len() - 1;
+            let b = (((x - self.bucket_lo) * self.bucket_inv_width) as usize).min(nb - 1);
+            if self.bucket[b] & FLAT_BUCKET != 0 {
+                return (0, 0);
+            }
+        }
+        let k = self.locate(x);
+        if k == 0 {
+            return (0, 0);
+        }
+        (
+            self.cells[k - 1].start as usize,
+            self.cells[k].start as usize,
+        )
+    }
+
     /// Number of edges ≤ x (0 for NaN), i.e. a binary search for x in the edges.
     #[inline]
     fn locate(&self, x: f64) -> usize {
@@ -387,8 +407,8 @@ impl TyreIndex {
         let nb = self.bucket.len() - 1;
         // In range: 0 ≤ (x − lo)·inv < nb up to rounding, hence the ± 1 bucket below.
         let b = (((x - self.bucket_lo) * self.bucket_inv_width) as usize).min(nb - 1);
-        let lo = self.bucket[b.saturating_sub(1)] as usize;
-        let hi = self.bucket[(b + 2).min(nb)] as usize;
+        let lo = (self.bucket[b.saturating_sub(1)] & !FLAT_BUCKET) as usize;
+        let hi = (self.bucket[(b + 2).min(nb)] & !FLAT_BUCKET) as usize;
         lo + self.cells[lo..hi].partition_point(|c| c.edge <= x)
     }
 }
@@ -495,13 +515,30 @@ fn build_index(track: &Track, motion: &Motion, tyre: &Tyre) -> TyreIndex {
         }
     }
 
-    // Bucket grid with as many buckets as edges.
+    // Bucket grid with four buckets per edge; a bucket is flagged flat when no interval
+    // with active profiles meets it or its neighbours (± 1 bucket covers the rounding
+    // of the bucket index), so most flat-road lookups read one entry.
     let (bucket_lo, bucket_inv_width, bucket) = if m >= 2 {
         let (lo, hi) = (edges[0], edges[m - 1]);
-        let nb = m;
+        let nb = 4 * m;
         let width = (hi - lo) / nb as f64;
+        // nonempty[k]: intervals 0..k with active profiles (prefix count).
+        let mut nonempty = vec![0u32; m + 1];
+        for k in 0..m {
+            nonempty[k + 1] = nonempty[k] + u32::from(start[k + 1] > start[k]);
+        }
         let mut bucket: Vec<u32> = (0..nb)
-            .map(|b| edges.partition_point(|&e| e <= lo + b as f64 * width) as u32)
+            .map(|b| {
+                let count = edges.partition_point(|&e| e <= lo + b as f64 * width);
+                let a = lo + (b as f64 - 1.0) * width;
+                let z = lo + (b as f64 + 2.0) * width;
+                // Intervals meeting [a, z): from the one containing a to the one just
+                // below z (interval k is [e_k, e_{k+1}); before e_0 is flat).
+                let first = edges.partition_point(|&e| e <= a).saturating_sub(1);
+                let last = edges.partition_point(|&e| e < z);
+                let busy = last > first && nonempty[last.min(m)] > nonempty[first];
+                count as u32 | if busy { 0 } else { FLAT_BUCKET }
+            })
             .collect();
         bucket.push(m as u32);
         (lo, 1.0 / width, bucket)
@@ -584,6 +621,27 @@ mod tests {
                 edges.partition_point(|&e| e <= x)
             };
             assert_eq!(ix.locate(x), expect, "x = {x}");
+            // The flat-bucket shortcut never hides an active profile.
+            let (a, b) = ix.active_range(x);
+            let (ra, rb) = if expect == 0 {
+                (0, 0)
+            } else {
+                (
+                    ix.cells[expect - 1].start as usize,
+                    ix.cells[expect].start as usize,
+                )
+            };
+            assert_eq!(&ix.active[a..b], &ix.active[ra..rb], "x = {x}");
         }
+    }
+}
+#[cfg(test)]
+mod layout {
+    /// The lookup reads one `Placed` per active profile: keep it within about one
+    /// cache line (big shape data is boxed).
+    #[test]
+    fn placed_profiles_stay_small() {
+        assert!(std::mem::size_of::<crate::Shape>() <= 48);
+        assert!(std::mem::size_of::<crate::Placed>() <= 80);
     }
 }

@@ -38,6 +38,12 @@ impl Interpolation {
 /// A tabulated profile. Build with [`Tabulated::new`] or [`Tabulated::from_csv_str`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tabulated {
+    /// Boxed so that a [`crate::Shape`] stays small (cache lines in the passage lookup).
+    d: Box<TabulatedData>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct TabulatedData {
     u: Vec<f64>,
     h: Vec<f64>,
     /// Node slopes (PCHIP only; empty for linear).
@@ -55,10 +61,12 @@ impl Tabulated {
             Interpolation::Pchip => pchip_slopes(&u, &h),
         };
         Ok(Tabulated {
-            u,
-            h,
-            slope,
-            interpolation,
+            d: Box::new(TabulatedData {
+                u,
+                h,
+                slope,
+                interpolation,
+            }),
         })
     }
 
@@ -130,38 +138,38 @@ impl Tabulated {
     /// The local coordinates of the points (m).
     #[must_use]
     pub fn u(&self) -> &[f64] {
-        &self.u
+        &self.d.u
     }
 
     /// The heights at the points (m).
     #[must_use]
     pub fn h(&self) -> &[f64] {
-        &self.h
+        &self.d.h
     }
 
     /// The interpolation.
     #[must_use]
     pub fn interpolation(&self) -> Interpolation {
-        self.interpolation
+        self.d.interpolation
     }
 
     pub(crate) fn validate(&self, path: &str) -> Result<(), RoadError> {
-        check_table(path, &self.u, &self.h)
+        check_table(path, &self.d.u, &self.d.h)
     }
 
     /// h, h', h'' at `u` (right-continuous; flat outside [u₀, u_n)).
     #[must_use]
     pub fn sample(&self, u: f64) -> ProfileSample {
-        let n = self.u.len();
-        if !(u >= self.u[0] && u < self.u[n - 1]) {
+        let n = self.d.u.len();
+        if !(u >= self.d.u[0] && u < self.d.u[n - 1]) {
             return ProfileSample::FLAT;
         }
         // Interval k with u_k ≤ u < u_{k+1}.
-        let k = self.u.partition_point(|&x| x <= u) - 1;
-        let (u0, u1) = (self.u[k], self.u[k + 1]);
-        let (h0, h1) = (self.h[k], self.h[k + 1]);
+        let k = self.d.u.partition_point(|&x| x <= u) - 1;
+        let (u0, u1) = (self.d.u[k], self.d.u[k + 1]);
+        let (h0, h1) = (self.d.h[k], self.d.h[k + 1]);
         let dx = u1 - u0;
-        match self.interpolation {
+        match self.d.interpolation {
             Interpolation::Linear => {
                 let s = (h1 - h0) / dx;
                 ProfileSample {
@@ -171,7 +179,7 @@ impl Tabulated {
                 }
             }
             Interpolation::Pchip => {
-                let (d0, d1) = (self.slope[k], self.slope[k + 1]);
+                let (d0, d1) = (self.d.slope[k], self.d.slope[k + 1]);
                 let t = (u - u0) / dx;
                 // Cubic Hermite basis on t ∈ [0, 1].
                 let t2 = t * t;
@@ -200,13 +208,13 @@ impl Tabulated {
     /// [u₀, u_n].
     #[must_use]
     pub fn support(&self) -> (f64, f64) {
-        (self.u[0], self.u[self.u.len() - 1])
+        (self.d.u[0], self.d.u[self.d.u.len() - 1])
     }
 
     /// Every node: h' (linear) or h'' (PCHIP) jumps there, h may jump at the ends.
     #[must_use]
     pub fn breakpoints(&self) -> Vec<f64> {
-        self.u.clone()
+        self.d.u.clone()
     }
 }
 
