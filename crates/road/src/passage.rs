@@ -16,9 +16,12 @@
 //!
 //! **Lookup.** For each tyre, [`Passage::new`] keeps only the profiles covering the
 //! tyre's y, cuts the road at every support end into elementary intervals and stores
-//! for each interval the profiles active on it (compressed rows). An evaluation is a
-//! binary search over the interval ends plus the sum of the active profiles:
-//! O(log n + k) for n profiles of which k overlap at that point. Memory is
+//! for each interval the profiles active on it (compressed rows), plus a uniform
+//! bucket grid (four buckets per interval end) whose entries say where to search and
+//! whether the road is flat all over the bucket. An evaluation reads one bucket entry
+//! (and stops there on flat road), searches the few interval ends inside the bucket
+//! and sums the active profiles: O(1 + k) expected for evenly spread obstacles,
+//! O(log n + k) in the worst case, for n profiles of which k overlap at that point. Memory is
 //! O(Σ intervals × overlap): linear for the usual sparse obstacles, quadratic only if
 //! very many long profiles all overlap each other.
 
