@@ -188,3 +188,87 @@ fn landing_on_breakpoints_pays() {
         eprintln!("{method:?}: with bps {err_bp:e} {st_bp:?}; without {err_free:e} {st_free:?}");
     }
 }
+
+/// A mass dropped onto a one-sided spring (a tyre that can lift off): the
+/// contact mode is switched by events, so the right-hand side — and the
+/// implicit method's Jacobian — change at each event.
+struct Hopper {
+    omega2: f64,
+    contact: bool,
+}
+impl OdeSystem for Hopper {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        dy[0] = y[1];
+        dy[1] = -G
+            - if self.contact {
+                self.omega2 * y[0]
+            } else {
+                0.0
+            };
+        Ok(())
+    }
+    fn n_events(&self) -> usize {
+        1
+    }
+    fn events(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+    fn on_event(&mut self, _t: f64, _y: &mut [f64], _i: usize, dir: i8) -> EventAction {
+        self.contact = dir < 0;
+        EventAction::Continue
+    }
+}
+
+#[test]
+fn mode_switching_contact_matches_closed_form() {
+    // Free fall from h0 = 0.1 m: impact at t1 = √(2h0/g) with v1 = g·t1.
+    // In contact x'' = −g − ω²x from x = 0, x' = −v1 leaves x = 0 again after
+    // τ = (2/ω)(π − atan(v1·ω/g)), with speed v1 (energy conservation); the
+    // flight back to the apex and down takes 2·t1.
+    let omega: f64 = 1000.0; // rad/s (k/m = 1e6 s⁻²)
+    let h0 = 0.1;
+    let t1 = (2.0 * h0 / G).sqrt();
+    let v1 = G * t1;
+    let tau = 2.0 / omega * (std::f64::consts::PI - (v1 * omega / G).atan());
+    let cycle = 2.0 * t1 + tau;
+    let exact: Vec<f64> = (0..3)
+        .flat_map(|k| [t1 + f64::from(k) * cycle, t1 + tau + f64::from(k) * cycle])
+        .collect();
+    let times: Vec<f64> = (1..=100).map(|k| 0.01 * f64::from(k)).collect();
+    for method in [Method::Dopri5, Method::Esdirk] {
+        let opts = Options {
+            method,
+            rtol: 1e-10,
+            atol: 1e-13,
+            ..Options::default()
+        };
+        let mut sys = Hopper {
+            omega2: omega * omega,
+            contact: false,
+        };
+        let sol = integrate(&mut sys, 0.0, &[h0, 0.0], &times, &[], &opts).expect("integrates");
+        assert_eq!(sol.events.len(), 6, "{method:?}: {:?}", sol.events);
+        for (k, (ev, &te)) in sol.events.iter().zip(&exact).enumerate() {
+            assert_eq!(ev.direction, if k % 2 == 0 { -1 } else { 1 });
+            // Contact is a 159 Hz oscillation resolved at rtol 1e-10; the
+            // event times carry the accumulated phase error of the contact
+            // phases: 1e-8 s is 1e-5 of a contact period.
+            assert!(
+                (ev.t - te).abs() < 1e-8,
+                "{method:?}: event {k} at {} vs {te}",
+                ev.t
+            );
+        }
+        // Apexes at the drop height (energy conserved); the largest sampled
+        // height after the first impact is within the 0.01 s sampling of an
+        // apex: h0 − g·(0.005 s)²/2 ≈ 0.99988·h0 at worst.
+        let apex = sol.y.iter().skip(30).map(|y| y[0]).fold(f64::MIN, f64::max);
+        assert!(
+            apex < h0 * (1.0 + 1e-9) && apex > 0.99 * h0,
+            "{method:?}: apex {apex}"
+        );
+    }
+}

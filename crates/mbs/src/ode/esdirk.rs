@@ -12,6 +12,12 @@
 //! Dense output `y(t + θh) = y + h Σ b*_i(θ) k_i`,
 //! `b*_i(θ) = Σ_{j=1..3} b*_ij θ^j` (3rd order, `b*(1) = b`).
 //!
+//! The Newton matrix is factored in half size when `J` has the
+//! second-order block form `[[0, I], [A, B]]` (see `lu::NewtonMatrix`).
+//! `J` is evaluated at the start, after a Newton failure with a stale `J`,
+//! and before the step after one whose contraction exceeded 0.1; it is kept
+//! across breakpoints and events.
+//!
 //! Newton convergence (Hairer & Wanner, *Solving ODEs II*, §IV.8): with the
 //! contraction `θ_k = ‖Δ_k‖/‖Δ_{k−1}‖` and `η = θ/(1−θ)` (from the previous
 //! solve for the first iteration, `η = max(η_old, ε)^0.8`), the iteration
@@ -300,10 +306,13 @@ impl Stepper for Esdirk {
         if self.f_cur.iter().any(|v| !v.is_finite()) {
             return Err(OdeError::NonFinite { t });
         }
-        if why != Restart::Breakpoint {
-            // After an event the system may have switched mode.
+        if why == Restart::Initial {
             self.need_jac = true;
         }
+        // After a breakpoint or an event the old Jacobian is kept: a mode
+        // switch that makes it too wrong shows up as slow or failing Newton
+        // iterations, which refresh it (cheaper than refreshing at every
+        // tyre lift-off when the change is mild).
         self.jac_fresh = false;
         self.has_prev = false;
         self.h_next = match (why, self.opts.h0) {

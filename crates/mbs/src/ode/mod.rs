@@ -18,11 +18,17 @@
 //!   L-stable, 4th order with an embedded 3rd-order error estimate and a
 //!   3rd-order dense output. Each implicit stage solves
 //!   `z − hγ f(t + c_i h, z) = ψ_i` by modified Newton with the matrix
-//!   `I − hγJ`: the Jacobian `J` is kept across steps until Newton converges
-//!   slowly or fails, and the LU factors are kept while `h` is unchanged (a
-//!   proposed growth by less than 20 % is declined to keep them). A step
-//!   whose Newton iteration diverges is retried with a fresh Jacobian, then
-//!   with a quarter of the step. The error estimate is filtered by
+//!   `I − hγJ`: the Jacobian `J` is kept across steps, breakpoints and
+//!   events until Newton converges slowly (contraction > 0.1) or fails, and
+//!   the LU factors are kept while `h` is unchanged (a proposed growth by
+//!   less than 20 % is declined to keep them). A step whose Newton iteration
+//!   diverges is retried with a fresh Jacobian, then with a quarter of the
+//!   step. Stage values are predicted by extrapolating the previous step's
+//!   dense output. When `J` has the block form `[[0, I], [A, B]]` of a
+//!   second-order system `y = (q, q̇)` (checked exactly on every Jacobian;
+//!   forward differences reproduce those rows exactly), the Newton system is
+//!   reduced to the half-size `I − hγB − (hγ)²A`: 8× less factorisation and
+//!   2× less solve work. The error estimate is filtered by
 //!   `(I − hγJ)⁻¹` (Shampine's device, as in Radau5) so that stiff,
 //!   strongly damped components do not dictate the step.
 //!
