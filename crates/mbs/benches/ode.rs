@@ -9,7 +9,7 @@ use mbs::ode::{Method, Options, Solution, integrate};
 
 fn main() {
     for (name, method, analytic) in CASES {
-        let sol = run(method, analytic);
+        let sol = run(StiffChain::benchmark(analytic), method);
         eprintln!("{name}: {:?}", sol.stats);
     }
     divan::main();
@@ -21,8 +21,7 @@ const CASES: [(&str, Method, bool); 3] = [
     ("esdirk_analytic_jacobian", Method::Esdirk, true),
 ];
 
-fn run(method: Method, analytic: bool) -> Solution {
-    let mut chain = StiffChain::benchmark(analytic);
+fn run(mut chain: StiffChain, method: Method) -> Solution {
     let n = chain.mass.len();
     let times: Vec<f64> = (0..=9000).map(|k| 1e-3 * f64::from(k)).collect();
     let bps = chain.breakpoints();
@@ -37,24 +36,41 @@ fn run(method: Method, analytic: bool) -> Solution {
 
 #[divan::bench(sample_count = 10)]
 fn chain47_9s_dopri5() -> Solution {
-    run(Method::Dopri5, false)
+    run(StiffChain::benchmark(false), Method::Dopri5)
 }
 
 #[divan::bench(sample_count = 10)]
 fn chain47_9s_esdirk_fd_jacobian() -> Solution {
-    run(Method::Esdirk, false)
+    run(StiffChain::benchmark(false), Method::Esdirk)
 }
 
 #[divan::bench(sample_count = 10)]
 fn chain47_9s_esdirk_analytic_jacobian() -> Solution {
-    run(Method::Esdirk, true)
+    run(StiffChain::benchmark(true), Method::Esdirk)
 }
 
-/// One right-hand side of the chain, the unit of the work statistics.
-#[divan::bench]
-fn chain47_rhs(b: divan::Bencher) {
+/// The same runs with the dense (≈ µs) right-hand side, closer to the cost
+/// balance of a 29-body vehicle.
+#[divan::bench(sample_count = 5)]
+fn chain47_9s_dense_rhs_dopri5() -> Solution {
+    run(StiffChain::benchmark_dense_rhs(false), Method::Dopri5)
+}
+
+#[divan::bench(sample_count = 5)]
+fn chain47_9s_dense_rhs_esdirk_fd_jacobian() -> Solution {
+    run(StiffChain::benchmark_dense_rhs(false), Method::Esdirk)
+}
+
+/// One right-hand side of the chain (tridiagonal and dense), the unit of
+/// the work statistics.
+#[divan::bench(args = [false, true])]
+fn chain47_rhs(b: divan::Bencher, dense: bool) {
     use mbs::ode::OdeSystem;
-    let mut chain = StiffChain::benchmark(false);
+    let mut chain = if dense {
+        StiffChain::benchmark_dense_rhs(false)
+    } else {
+        StiffChain::benchmark(false)
+    };
     let n = chain.dim();
     let y: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64).sin()).collect();
     let mut dy = vec![0.0; n];

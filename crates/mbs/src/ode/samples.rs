@@ -37,6 +37,10 @@ pub struct StiffChain {
     pub bump_height: f64,
     /// Whether [`OdeSystem::jacobian`] is analytic (else finite differences).
     pub analytic_jacobian: bool,
+    /// `Some(A)`: evaluate the right-hand side as the dense product
+    /// `A y + b(t)` (same values, ≈ 9 000 multiply-adds: a right-hand side
+    /// costing a few µs, like a 29-body vehicle's, for benchmarks).
+    pub dense: Option<DMatrix<f64>>,
 }
 
 impl StiffChain {
@@ -71,7 +75,17 @@ impl StiffChain {
             bump_duration: 0.045,
             bump_height: 0.06,
             analytic_jacobian,
+            dense: None,
         }
+    }
+
+    /// [`StiffChain::benchmark`] with the dense right-hand side
+    /// ([`StiffChain::dense`]).
+    #[must_use]
+    pub fn benchmark_dense_rhs(analytic_jacobian: bool) -> Self {
+        let mut c = Self::benchmark(analytic_jacobian);
+        c.dense = Some(c.matrix());
+        c
     }
 
     /// Base displacement and velocity `(u, u̇)` at `t` (m, m/s).
@@ -135,6 +149,17 @@ impl OdeSystem for StiffChain {
         let (dx, dv) = dy.split_at_mut(n);
         dx.copy_from_slice(v);
         let (u, du) = self.base(t);
+        if let Some(a) = &self.dense {
+            // Column-major A: dy = Σ_j A[:, j] y_j (contiguous columns).
+            dy.fill(0.0);
+            for (col, &yj) in a.as_slice().chunks_exact(2 * n).zip(y) {
+                for (d, &p) in dy.iter_mut().zip(col) {
+                    *d += p * yj;
+                }
+            }
+            dy[n] += (self.stiffness[0] * u + self.damping[0] * du) / self.mass[0];
+            return Ok(());
+        }
         // Force of element i on mass i (positive up): −k(x_i − x_{i−1}) − c(…).
         let mut below = self.stiffness[0] * (x[0] - u) + self.damping[0] * (v[0] - du);
         for i in 0..n {
@@ -184,6 +209,22 @@ mod tests {
             // Same sums in a different order: 1e-9 relative to the largest
             // term (stiffness 1.5e6/3 × 1e-3).
             assert!((dy[i] - e).abs() < 1e-9 * 5e2, "{i}: {} vs {e}", dy[i]);
+        }
+    }
+
+    #[test]
+    fn dense_rhs_equals_the_chain_rhs() {
+        let mut a = StiffChain::benchmark(false);
+        let mut b = StiffChain::benchmark_dense_rhs(false);
+        let n = a.dim();
+        let y: Vec<f64> = (0..n).map(|i| 1e-3 * ((i as f64) * 0.61).cos()).collect();
+        let (mut da, mut db) = (vec![0.0; n], vec![0.0; n]);
+        a.rhs(1.02, &y, &mut da).expect("rhs");
+        b.rhs(1.02, &y, &mut db).expect("rhs");
+        for (p, q) in da.iter().zip(&db) {
+            // Same terms summed in a different order: 1e-9 × the largest
+            // term (5e5 s⁻² × 1e-3 m).
+            assert!((p - q).abs() < 5e-7, "{p} vs {q}");
         }
     }
 
