@@ -15,8 +15,10 @@
 //! The Newton matrix is factored in half size when `J` has the
 //! second-order block form `[[0, I], [A, B]]` (see `lu::NewtonMatrix`).
 //! `J` is evaluated at the start, after a Newton failure with a stale `J`,
-//! and before the step after one whose contraction exceeded 0.1; it is kept
-//! across breakpoints and events.
+//! and before the next step when the last one's contraction exceeded 0.5 or
+//! when the extra iterations of slowly contracting (θ > 0.05) stage solves
+//! since the last `J` add up to more than a finite-difference Jacobian costs
+//! (`dim + 1` right-hand sides); it is kept across breakpoints and events.
 //!
 //! Newton convergence (Hairer & Wanner, *Solving ODEs II*, §IV.8): with the
 //! contraction `θ_k = ‖Δ_k‖/‖Δ_{k−1}‖` and `η = θ/(1−θ)` (from the previous
@@ -105,8 +107,11 @@ const NEWTON_TOL: f64 = 0.03;
 /// Newton iterations per stage before giving up.
 const NEWTON_MAX_IT: usize = 7;
 /// A step whose Newton contraction exceeded this refreshes `J` before the
-/// next step.
-const THETA_REFRESH: f64 = 0.1;
+/// next step (convergence that slow is close to failing).
+const THETA_REFRESH: f64 = 0.5;
+/// A stage solve contracting slower than this blames a stale Jacobian (a
+/// linear problem with the exact `J` contracts at ~1e-6).
+const THETA_STALE: f64 = 0.05;
 /// Step growth declined (to keep the LU factors) below this ratio.
 const KEEP_H_RATIO: f64 = 1.2;
 const SAFE: f64 = 0.9;
@@ -146,6 +151,9 @@ pub(crate) struct Esdirk {
     need_jac: bool,
     eta: f64,
     theta_max: f64,
+    /// Newton iterations beyond the first, in stage solves that contracted
+    /// slower than [`THETA_STALE`], since the last Jacobian.
+    extra_iterations: usize,
 }
 
 impl Esdirk {
@@ -175,6 +183,7 @@ impl Esdirk {
             need_jac: true,
             eta: 1.0,
             theta_max: 0.0,
+            extra_iterations: 0,
         }
     }
 
@@ -278,6 +287,9 @@ impl Esdirk {
             };
             if dnorm == 0.0 || eta * dnorm <= NEWTON_TOL {
                 self.eta = eta;
+                if it > 0 && dnorm / dnorm_old > THETA_STALE {
+                    self.extra_iterations += it;
+                }
                 return Ok(true);
             }
             dnorm_old = dnorm;
@@ -367,6 +379,7 @@ impl Stepper for Esdirk {
                     .map_err(sys_err(self.t_f))?;
                 self.need_jac = false;
                 self.jac_fresh = true;
+                self.extra_iterations = 0;
                 self.lu_h = f64::NAN;
             }
             if self.lu_h != h {
@@ -429,7 +442,11 @@ impl Stepper for Esdirk {
                 self.t = t_new;
                 self.t_f = t_last;
                 self.jac_fresh = false;
-                if self.theta_max > THETA_REFRESH {
+                // Refresh J when Newton is close to failing, or when the
+                // slow-contraction iterations since the last J exceed what a
+                // new one costs (dim + 1 right-hand sides with finite
+                // differences).
+                if self.theta_max > THETA_REFRESH || self.extra_iterations > n + 1 {
                     self.need_jac = true;
                 }
                 let fac_max = if last_rejected { 1.0 } else { FAC_MAX };

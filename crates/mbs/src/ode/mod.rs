@@ -19,7 +19,8 @@
 //!   3rd-order dense output. Each implicit stage solves
 //!   `z − hγ f(t + c_i h, z) = ψ_i` by modified Newton with the matrix
 //!   `I − hγJ`: the Jacobian `J` is kept across steps, breakpoints and
-//!   events until Newton converges slowly (contraction > 0.1) or fails, and
+//!   events until Newton fails, converges slowly (contraction > 0.5), or has
+//!   spent more extra iterations than a new Jacobian costs, and
 //!   the LU factors are kept while `h` is unchanged (a proposed growth by
 //!   less than 20 % is declined to keep them). A step whose Newton iteration
 //!   diverges is retried with a fresh Jacobian, then with a quarter of the
