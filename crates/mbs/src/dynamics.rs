@@ -221,8 +221,9 @@ impl Workspace {
         }
     }
 
-    /// Sparse `H = Lᵀ L` factorisation in place (lower triangle holds L).
-    /// `Err(k)`: pivot k not positive.
+    /// Sparse `H = Lᵀ L` factorisation in place. L_ki (i ≤ k, i an ancestor
+    /// of k) is stored in the upper triangle at `h[(i, k)]`, so that the
+    /// inner loops run down contiguous columns. `Err(k)`: pivot k not positive.
     pub(crate) fn factor(&mut self, model: &Model) -> Result<(), usize> {
         let lambda = |i: usize| model.dofs[i].parent;
         let h = &mut self.h;
@@ -235,15 +236,15 @@ impl Workspace {
             h[(k, k)] = d;
             let mut i = lambda(k);
             while i != NONE {
-                h[(k, i)] /= d;
+                h[(i, k)] /= d;
                 i = lambda(i);
             }
             let mut i = lambda(k);
             while i != NONE {
-                let hki = h[(k, i)];
+                let lki = h[(i, k)];
                 let mut j = i;
                 while j != NONE {
-                    h[(i, j)] -= hki * h[(k, j)];
+                    h[(j, i)] -= lki * h[(j, k)];
                     j = lambda(j);
                 }
                 i = lambda(i);
@@ -263,7 +264,7 @@ impl Workspace {
             let yi = x[i];
             let mut j = lambda(i);
             while j != NONE {
-                x[j] -= h[(i, j)] * yi;
+                x[j] -= h[(j, i)] * yi;
                 j = lambda(j);
             }
         }
@@ -272,7 +273,7 @@ impl Workspace {
             let mut s = x[i];
             let mut j = lambda(i);
             while j != NONE {
-                s -= h[(i, j)] * x[j];
+                s -= h[(j, i)] * x[j];
                 j = lambda(j);
             }
             x[i] = s / h[(i, i)];

@@ -47,6 +47,7 @@
 pub mod analysis;
 pub mod dynamics;
 pub mod error;
+pub mod jacobian;
 pub mod model;
 pub mod ode;
 pub mod road_input;
@@ -63,6 +64,7 @@ pub use analysis::{
 };
 pub use dynamics::Workspace;
 pub use error::{MbsError, Result};
+pub use jacobian::JacobianKind;
 pub use model::{Model, ModelBuilder};
 pub use road_input::{FlatRoad, RoadInput};
 pub use simulate::Run;

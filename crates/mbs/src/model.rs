@@ -146,6 +146,8 @@ pub struct Model {
     pub(crate) channel_names: Vec<String>,
     /// Element index of each tyre, in tyre-slot order.
     pub(crate) tyres: Vec<usize>,
+    /// Last coordinate on the path from the ground to each body (NONE: welded to ground).
+    pub(crate) body_last_dof: Vec<usize>,
     pub(crate) spec: ModelSpec,
 }
 
@@ -772,6 +774,7 @@ impl Model {
             coordinate_names,
             channel_names,
             tyres,
+            body_last_dof: last_dof,
             spec,
         };
         // Reference lengths defaulting to the design position.

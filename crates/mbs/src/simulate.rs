@@ -2,6 +2,7 @@
 //! implementation (tyre events, road breakpoints) and [`System::simulate`].
 
 use crate::error::Result;
+use crate::jacobian::JacobianKind;
 use crate::ode::{self, EventAction, EventRecord, OdeSystem, Options, Stats};
 use crate::system::{Channel, ContactMode, System};
 
@@ -12,6 +13,18 @@ impl OdeSystem for System {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> std::result::Result<(), String> {
         System::rhs(self, t, y, dy).map_err(|e| e.to_string())
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        jac: &mut nalgebra::DMatrix<f64>,
+    ) -> std::result::Result<(), String> {
+        match self.jacobian_kind() {
+            JacobianKind::Elements => self.element_jacobian(t, y, jac).map_err(|e| e.to_string()),
+            JacobianKind::FiniteDifference => ode::finite_difference_jacobian(self, t, y, jac),
+        }
     }
 
     fn n_events(&self) -> usize {

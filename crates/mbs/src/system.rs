@@ -52,6 +52,11 @@ pub struct System {
     out: Vec<Channel>,
     flat: bool,
     lifts: Vec<bool>,
+    pub(crate) jacobian_kind: crate::jacobian::JacobianKind,
+    pub(crate) jac_scratch: Vec<f64>,
+    pub(crate) jac_k: nalgebra::DMatrix<f64>,
+    pub(crate) jac_c: nalgebra::DMatrix<f64>,
+    pub(crate) jac_row: crate::jacobian::Row,
 }
 
 impl System {
@@ -101,6 +106,11 @@ impl System {
             out: vec![Channel::default(); nc],
             flat: false,
             lifts,
+            jacobian_kind: crate::jacobian::JacobianKind::default(),
+            jac_scratch: vec![0.0; n],
+            jac_k: nalgebra::DMatrix::zeros(n, n),
+            jac_c: nalgebra::DMatrix::zeros(n, n),
+            jac_row: crate::jacobian::Row::new(n),
         })
     }
 
@@ -151,6 +161,16 @@ impl System {
     /// Chooses event-switched or state-based tyre contact.
     pub fn set_contact_mode(&mut self, mode: ContactMode) {
         self.mode = mode;
+    }
+
+    /// Chooses how the state Jacobian is computed for implicit integration.
+    pub fn set_jacobian_kind(&mut self, kind: crate::jacobian::JacobianKind) {
+        self.jacobian_kind = kind;
+    }
+
+    /// The Jacobian kind in use.
+    pub fn jacobian_kind(&self) -> crate::jacobian::JacobianKind {
+        self.jacobian_kind
     }
 
     /// The contact treatment in use.

@@ -288,6 +288,23 @@ impl Law {
         }
     }
 
+    /// Slope dy/dx at `x` (0 where a table cannot be evaluated).
+    #[inline]
+    pub fn slope(&self, x: f64) -> f64 {
+        match self {
+            Law::Zero => 0.0,
+            Law::Linear { k } => *k,
+            Law::Polynomial { coefficients } => {
+                let mut acc = 0.0;
+                for (i, c) in coefficients.iter().enumerate().rev() {
+                    acc = acc * x + c * (i + 1) as f64;
+                }
+                acc
+            }
+            Law::Table(t) => t.eval(x).map(|v| v.1).unwrap_or(0.0),
+        }
+    }
+
     /// True for the zero law.
     pub fn is_zero(&self) -> bool {
         matches!(self, Law::Zero)
