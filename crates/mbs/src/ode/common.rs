@@ -28,8 +28,8 @@ pub(crate) enum Restart {
 /// One adaptive single-step method as seen by the driver.
 pub(crate) trait Stepper {
     /// (Re)starts at `(t, y)`; `t_f` is the time at which `f(t, y)` is
-    /// evaluated (`t`, or `t + δ` on a breakpoint). `h_hint`: previous step
-    /// proposal, if any.
+    /// evaluated (`t`, or `t + δ` on a breakpoint). The first step is the
+    /// user's `h0` at `t0`, else Hairer's estimate.
     fn restart<S: OdeSystem>(
         &mut self,
         sys: &mut S,
