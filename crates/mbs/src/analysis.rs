@@ -16,7 +16,8 @@
 //!   conjugate pair (Im λ > 0) or real λ: undamped frequency |λ|/2π, damped
 //!   frequency Im λ/2π, damping ratio −Re λ/|λ|, and the mode shape (first n
 //!   components of the eigenvector, by two steps of inverse iteration) scaled
-//!   so that its largest component is 1.
+//!   so that its largest component is 1. Eigenvalues with |λ| below
+//!   1e-9·max|A| are rigid-body modes and reported as exactly 0.
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -363,7 +364,13 @@ pub fn modal_analysis(lin: &Linearization) -> Result<Vec<Mode>> {
                 *c /= big;
             }
         }
-        let mag = lam.norm();
+        let mut mag = lam.norm();
+        let mut lam = lam;
+        // Rigid-body (zero-frequency) modes: |λ| at rounding level of A.
+        if mag < 1e-9 * scale {
+            lam = Complex::new(0.0, 0.0);
+            mag = 0.0;
+        }
         modes.push(Mode {
             eigenvalue: lam,
             frequency: mag / (2.0 * std::f64::consts::PI),
