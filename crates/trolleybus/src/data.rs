@@ -106,7 +106,8 @@ impl BodyData {
     /// Inertia tensor about the own CoG in vehicle axes (kg·m²).
     ///
     /// Given moments: `[[Ix, −Dxy, 0], [−Dxy, Iy, 0], [0, 0, Iz]]`. A slender rod
-    /// of length L along the unit vector u: `m L²/12 · (E − u uᵀ)`.
+    /// of length L along the unit vector u: `m L²/12 · (E − u uᵀ) + m r²/2 · u uᵀ`
+    /// with r = [`ROD_RADIUS`] (the axial term keeps the tensor positive definite).
     #[must_use]
     pub fn inertia_tensor(&self) -> Matrix3<f64> {
         match (self.inertia, self.ends) {
@@ -120,7 +121,9 @@ impl BodyData {
                     return Matrix3::zeros();
                 }
                 let u = d / l;
-                (Matrix3::identity() - u * u.transpose()) * (self.mass * l * l / 12.0)
+                let uu = u * u.transpose();
+                (Matrix3::identity() - uu) * (self.mass * l * l / 12.0)
+                    + uu * (self.mass * ROD_RADIUS * ROD_RADIUS / 2.0)
             }
             (None, None) => Matrix3::zeros(),
         }
@@ -254,6 +257,9 @@ pub struct BushingData {
     pub stiffness: f64,
     /// Damping per direction (N·s/m, ≥ 0).
     pub damping: f64,
+    /// Stiffness and damping along the vehicle z axis only (damper top eyes).
+    #[serde(default)]
+    pub axial_only: bool,
 }
 
 /// A linear spring-damper on one joint coordinate.
@@ -327,6 +333,10 @@ pub struct VehicleData {
     /// Steering.
     pub steering: SteeringData,
 }
+
+/// Radius (m) of the thin solid cylinder that stands for a slender rod in its
+/// axial moment of inertia (an estimate of ours; the sheet says "slender rod").
+pub const ROD_RADIUS: f64 = 0.02;
 
 /// The reference data set, embedded at compile time.
 pub const SKODA_21TR_TOML: &str =
@@ -716,7 +726,8 @@ mod tests {
         let i = 15.0 * l * l / 12.0;
         // Closed form; 1e-12 relative covers round-off of the outer product.
         assert!((j[(0, 0)] - i).abs() < 1e-12 * i);
-        assert!(j[(1, 1)].abs() < 1e-12 * i);
+        let axial = 15.0 * ROD_RADIUS * ROD_RADIUS / 2.0;
+        assert!((j[(1, 1)] - axial).abs() < 1e-12 * i);
         assert!((j[(2, 2)] - i).abs() < 1e-12 * i);
         let c = rod.centre_of_mass();
         assert!((c.x + 0.25).abs() < 1e-15 && c.y.abs() < 1e-15);

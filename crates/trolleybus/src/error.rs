@@ -99,6 +99,12 @@ pub enum TrolleybusError {
         /// Iterations spent.
         iterations: usize,
     },
+    /// The multibody engine failed (model check, equilibrium, integration).
+    #[error("multibody engine: {0}")]
+    Mbs(#[from] mbs::MbsError),
+    /// The road input failed.
+    #[error("road: {0}")]
+    Road(#[from] road::RoadError),
     /// A part of the crate that is not implemented yet (see the README).
     #[error("not implemented: {what}")]
     Unimplemented {

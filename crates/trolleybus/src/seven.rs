@@ -454,6 +454,93 @@ pub fn derive_params(data: &VehicleData) -> Result<SevenDof, TrolleybusError> {
     Ok(derive(data)?.params)
 }
 
+/// The derived set as `linear7` parameters (positions relative to the sprung
+/// CoG; front elements on z1 for y > 0, z2 for y < 0; rear on the axle).
+///
+/// # Errors
+/// As [`derive()`].
+pub fn derive_7dof(data: &VehicleData) -> Result<linear7::Params, TrolleybusError> {
+    Ok(to_linear7(&derive(data)?.params, &data.name))
+}
+
+/// Converts a [`SevenDof`] set to `linear7::Params`.
+#[must_use]
+pub fn to_linear7(p: &SevenDof, name: &str) -> linear7::Params {
+    let front = |c: Corner| c != Corner::Rear;
+    let spring = |e: &Element7| linear7::Spring {
+        x: e.x,
+        y: e.y,
+        k: e.coefficient,
+    };
+    let damper = |e: &Element7| linear7::Damper {
+        x: e.x,
+        y: e.y,
+        b: e.coefficient,
+    };
+    let tyre = |e: &Element7| linear7::TyreParams {
+        name: e.name.clone(),
+        x: e.x,
+        y: e.y,
+        k: e.coefficient,
+        b: e.damping,
+    };
+    let mut sources = std::collections::BTreeMap::new();
+    sources.insert(
+        "all".to_string(),
+        "estimate: derived by trolleybus::seven from the vehicle data (lumping, tangent stiffness at the computed static equilibrium, the sheet's damper rule)".to_string(),
+    );
+    linear7::Params {
+        description: format!("{name}: 7-DOF set derived from the 29-body vehicle data"),
+        sources,
+        m: p.m,
+        m1: p.m1,
+        m2: p.m2,
+        m3: p.m3,
+        ix: p.ix,
+        iy: p.iy,
+        i3x: p.i3x,
+        dxy: p.dxy,
+        cog_x: p.cog[0],
+        cog_y: p.cog[1],
+        front_springs: p
+            .springs
+            .iter()
+            .filter(|e| front(e.corner))
+            .map(spring)
+            .collect(),
+        rear_springs: p
+            .springs
+            .iter()
+            .filter(|e| !front(e.corner))
+            .map(spring)
+            .collect(),
+        front_dampers: p
+            .dampers
+            .iter()
+            .filter(|e| front(e.corner))
+            .map(damper)
+            .collect(),
+        rear_dampers: p
+            .dampers
+            .iter()
+            .filter(|e| !front(e.corner))
+            .map(damper)
+            .collect(),
+        front_tyres: p
+            .tyres
+            .iter()
+            .filter(|e| front(e.corner))
+            .map(tyre)
+            .collect(),
+        rear_tyres: p
+            .tyres
+            .iter()
+            .filter(|e| !front(e.corner))
+            .map(tyre)
+            .collect(),
+    }
+}
+
 /// Converts a dense vector to a 7-array (helper for callers holding DVector).
 #[must_use]
 pub fn to_array7(v: &DVector<f64>) -> [f64; N7] {

@@ -67,6 +67,20 @@ impl JointKind {
             JointKind::Rev3 => "REV3",
         }
     }
+
+    /// The matching `mbs` joint type.
+    #[must_use]
+    pub fn to_mbs(self) -> mbs::JointType {
+        match self {
+            JointKind::Bunc => mbs::JointType::Bunc,
+            JointKind::Bsph => mbs::JointType::Bsph,
+            JointKind::Uni23 => mbs::JointType::Uni23,
+            JointKind::Pri3 => mbs::JointType::Pri3,
+            JointKind::Rev1 => mbs::JointType::Rev1,
+            JointKind::Rev2 => mbs::JointType::Rev2,
+            JointKind::Rev3 => mbs::JointType::Rev3,
+        }
+    }
 }
 
 /// One joint of the tree; it belongs to its child body.
@@ -177,12 +191,16 @@ pub fn topology(data: &VehicleData) -> Result<Topology, TrolleybusError> {
             cog(&axle)?,
             "vertical guide; air spring and damper act across it",
         ));
+        // The kingpin passes through the wheel centre (zero scrub radius, our
+        // choice; the sheet gives no kingpin). Through the knuckle's CoG at
+        // y = ±0.90 the left steering arm (0.15, −0.05) would lie on the drag
+        // link's line (−0.45, 0.15): a dead point, steering without stiffness.
         joints.push(j(
             &knuckle,
             Some(&axle),
             Rev3,
-            cog(&knuckle)?,
-            "kingpin (steering)",
+            cog(&wheel)?,
+            "kingpin through the wheel centre (steering)",
         ));
         joints.push(j(
             &wheel,
