@@ -45,3 +45,16 @@ impl RoadInput for road::Passage {
         self.all_breakpoints()
     }
 }
+
+/// A shared road (e.g. one passage driven by several models).
+impl<T: RoadInput + ?Sized> RoadInput for std::sync::Arc<T> {
+    fn tyre_index(&self, name: &str) -> Option<usize> {
+        (**self).tyre_index(name)
+    }
+    fn height(&self, i: usize, t: f64) -> (f64, f64) {
+        (**self).height(i, t)
+    }
+    fn breakpoints(&self) -> Vec<f64> {
+        (**self).breakpoints()
+    }
+}

@@ -112,4 +112,24 @@ impl System {
             stats: sol.stats,
         })
     }
+
+    /// Static equilibrium from the design position (the joints' `q0`, with
+    /// default [`crate::EquilibriumOptions`] but `fixed` coordinates), then
+    /// integration from it at rest from t = 0: the usual start of a run.
+    /// Returns the equilibrium with the run.
+    pub fn simulate_from_equilibrium(
+        &mut self,
+        fixed: &[usize],
+        output_times: &[f64],
+        opts: &Options,
+    ) -> Result<(crate::Equilibrium, Run)> {
+        let q0 = self.model().q0().to_vec();
+        let eq_opts = crate::EquilibriumOptions {
+            fixed: fixed.to_vec(),
+            ..crate::EquilibriumOptions::default()
+        };
+        let eq = crate::static_equilibrium(self, &q0, &eq_opts)?;
+        let run = self.simulate(0.0, &eq.state(), output_times, opts)?;
+        Ok((eq, run))
+    }
 }

@@ -197,10 +197,8 @@ fn quarter_car_over_obstacle_with_lift_off_matches_separate_reference() {
         vec![road::Tyre::new("1", 0.0, 0.0)],
     )
     .unwrap();
-    let mut sys = System::new(model, passage).unwrap();
-    let q0 = sys.model().q0().to_vec();
-    let eq = mbs::static_equilibrium(&mut sys, &q0, &mbs::EquilibriumOptions::default()).unwrap();
-    let y0 = eq.state();
+    // A shared passage (Arc) works as a road input too.
+    let mut sys = System::new(model, std::sync::Arc::new(passage)).unwrap();
     let t_end = 1.5;
     let times: Vec<f64> = (0..=300).map(|k| t_end * f64::from(k) / 300.0).collect();
     let opts = Options {
@@ -209,7 +207,8 @@ fn quarter_car_over_obstacle_with_lift_off_matches_separate_reference() {
         ..Options::default()
     };
     assert_eq!(sys.contact_mode(), ContactMode::Events);
-    let run = sys.simulate(0.0, &y0, &times, &opts).unwrap();
+    let (eq, run) = sys.simulate_from_equilibrium(&[], &times, &opts).unwrap();
+    let y0 = eq.state();
     let lift_offs = run.events.iter().filter(|e| e.direction < 0).count();
     assert!(
         lift_offs >= 1,
@@ -321,4 +320,28 @@ fn quarter_car_over_obstacle_with_lift_off_matches_separate_reference() {
     // accurate to ≈ 1e-9 m between events; each located switch time carries
     // ≈ 1e-12 s error, amplified by the force jump c_t·δ̇ on touchdown.
     assert!(worst < 1e-7, "largest difference {worst} m");
+
+    // The implicit integrator with the element-assembled Jacobian on the same
+    // problem, at a working tolerance.
+    let implicit = Options {
+        method: Method::Esdirk,
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    let run_i = sys.simulate(0.0, &y0, &times, &implicit).unwrap();
+    let mut worst_i: f64 = 0.0;
+    for (k, yr) in out.iter().enumerate() {
+        worst_i = worst_i
+            .max((run_i.y[k][0] - yr[0]).abs())
+            .max((run_i.y[k][0] + run_i.y[k][1] - yr[1]).abs());
+    }
+    eprintln!(
+        "quarter car, ESDIRK rtol 1e-8: worst {worst_i} m, stats {:?}",
+        run_i.stats
+    );
+    // Tolerance 1e-7 m (measured 1.4e-8): rtol 1e-8 on O(0.05 m) states with
+    // error accumulation over ≈ 450 steps and two located switches.
+    assert!(worst_i < 1e-7, "ESDIRK largest difference {worst_i} m");
+    assert_eq!(run_i.events.len(), run.events.len());
 }
