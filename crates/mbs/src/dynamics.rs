@@ -318,7 +318,7 @@ impl Workspace {
         for k in 0..qdd.len() {
             qdd[k] = tau[k] - qdd[k];
         }
-        self.h.fill(0.0);
+        // Factorisation and solve read only the ancestor pairs CRBA writes.
         self.crba(model);
         self.factor(model)?;
         self.solve(model, qdd);

@@ -442,7 +442,8 @@ impl System {
         for k in 0..n {
             qdd[k] = self.tau[k] - qdd[k];
         }
-        self.ws.h.fill(0.0);
+        // No clearing needed: CRBA writes every ancestor pair, and the
+        // factorisation and solves read nothing else.
         self.ws.crba(&self.model);
         if let Err(k) = self.ws.factor(&self.model) {
             return Err(MbsError::SingularMassMatrix {
