@@ -210,6 +210,14 @@ fn parse_errors_name_the_file_and_field() {
         Err(MbsError::Parse { message, .. }) => assert!(message.contains("mas"), "{message}"),
         other => panic!("{other:?}"),
     }
+    // A misspelt element field is rejected, not ignored.
+    let text = std::fs::read_to_string(example_path())
+        .unwrap()
+        .replace("damping = 400.0", "dampin = 400.0");
+    match Model::from_toml_str(&text) {
+        Err(MbsError::Parse { message, .. }) => assert!(message.contains("dampin"), "{message}"),
+        other => panic!("{other:?}"),
+    }
     let missing = Model::from_file(std::path::Path::new("/nonexistent/model.toml"));
     assert!(matches!(missing, Err(MbsError::Io { .. })));
 }
