@@ -1,0 +1,224 @@
+//! The command line: subcommands and the options common to all of them.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Vertical dynamics of the ŠKODA 21 Tr trolleybus on an obstacle track: a linear
+/// analytical 7-DOF model against a nonlinear 29-body multibody model
+/// (Polach et al. 2009, section 4), and more.
+///
+/// With no subcommand, runs `study` on the embedded defaults.
+#[derive(Debug, Parser)]
+#[command(name = "tbus", version, about, long_about = None, allow_negative_numbers = true)]
+pub struct Cli {
+    /// Options shared by all subcommands.
+    #[command(flatten)]
+    pub common: Common,
+    /// What to do (default: `study`).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Options every subcommand understands.
+#[derive(Debug, Clone, Args)]
+pub struct Common {
+    /// Vehicle data file (TOML, `trolleybus::VehicleData` schema); default: the
+    /// embedded ŠKODA 21 Tr reference data.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub vehicle: Option<PathBuf>,
+    /// Track file (TOML, `road::Track` schema); default: the ŠKODA VÝZKUM test track.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub track: Option<PathBuf>,
+    /// Constant driving speed (km/h), in (0, 200].
+    #[arg(
+        long,
+        global = true,
+        value_name = "KMH",
+        default_value_t = 40.0,
+        allow_hyphen_values = true
+    )]
+    pub speed: f64,
+    /// Output sample rate (Hz), in [10, 20000].
+    #[arg(
+        long = "sample-rate",
+        global = true,
+        value_name = "HZ",
+        default_value_t = 1000.0
+    )]
+    pub sample_rate: f64,
+    /// End time of the simulation (s), in (0, 600].
+    #[arg(
+        long = "t-end",
+        global = true,
+        value_name = "S",
+        default_value_t = 9.0,
+        allow_hyphen_values = true
+    )]
+    pub t_end: f64,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Both models over the track: CSV, SVG plots, report.md and report.json.
+    Study(StudyArgs),
+    /// The linear analytical 7-DOF model alone, as CSV.
+    Linear(LinearArgs),
+    /// The multibody model alone (a trolleybus variant or any `mbs` model file), as CSV.
+    Mbs(MbsArgs),
+    /// The kinematic excitation h, ḣ of every tyre, as CSV.
+    Excitation(ExcitationArgs),
+    /// Natural frequencies and damping ratios of both models.
+    Modes(ModesArgs),
+    /// Comparison metrics of two histories (CSV files with a `t` column).
+    Compare(CompareArgs),
+    /// Each nonlinearity made linear on its own: effect on extremes and decay, ranked.
+    Influence(InfluenceArgs),
+    /// Speeds and vehicle parameters over a grid, in parallel, as CSV.
+    Sweep(SweepArgs),
+}
+
+/// `tbus study`.
+#[derive(Debug, Clone, Args)]
+pub struct StudyArgs {
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// `tbus linear`.
+#[derive(Debug, Clone, Args)]
+pub struct LinearArgs {
+    /// A 7-DOF parameter file (`linear7::Params` TOML); default: derived from the vehicle.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Output CSV file.
+    #[arg(long, value_name = "FILE", default_value = "linear.csv")]
+    pub out: PathBuf,
+}
+
+/// Which simplification of the multibody trolleybus to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum VariantArg {
+    /// The full nonlinear model (the paper's multibody model).
+    Nonlinear,
+    /// Every element linearised about static equilibrium, tyres never lift off.
+    Linear,
+    /// Only the dampers linear.
+    LinearDampers,
+    /// Only the air springs linear (no stops).
+    LinearAirSprings,
+    /// Only the tyre radial stiffness linear.
+    LinearTyreStiffness,
+    /// Only the tyre lift-off suppressed (tyres may pull).
+    NoLiftOff,
+}
+
+/// `tbus mbs`.
+#[derive(Debug, Clone, Args)]
+pub struct MbsArgs {
+    /// Variant of the trolleybus model.
+    #[arg(long, value_enum, default_value_t = VariantArg::Nonlinear, conflicts_with = "model")]
+    pub variant: VariantArg,
+    /// A generic `mbs` model file instead of the trolleybus; its outputs become the columns.
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Output CSV file.
+    #[arg(long, value_name = "FILE", default_value = "nonlinear.csv")]
+    pub out: PathBuf,
+}
+
+/// `tbus excitation`.
+#[derive(Debug, Clone, Args)]
+pub struct ExcitationArgs {
+    /// Output CSV file.
+    #[arg(long, value_name = "FILE", default_value = "excitation.csv")]
+    pub out: PathBuf,
+}
+
+/// `tbus modes`.
+#[derive(Debug, Clone, Args)]
+pub struct ModesArgs {
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `tbus compare`.
+#[derive(Debug, Clone, Args)]
+pub struct CompareArgs {
+    /// Reference history (CSV with a `t` column).
+    pub a: PathBuf,
+    /// History compared with it (CSV with a `t` column).
+    pub b: PathBuf,
+    /// Only these columns (comma-separated); default: every column the two share.
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Vec<String>,
+    /// Largest time shift searched (s).
+    #[arg(
+        long = "max-lag",
+        value_name = "S",
+        default_value_t = 0.5,
+        allow_hyphen_values = true
+    )]
+    pub max_lag: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `tbus influence`.
+#[derive(Debug, Clone, Args)]
+pub struct InfluenceArgs {
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the table as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// Output format of `tbus sweep`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SweepFormat {
+    /// Comma-separated values.
+    Csv,
+    /// Apache Parquet.
+    Parquet,
+}
+
+/// `tbus sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// Speeds (km/h), comma-separated; default: the `--speed` value alone.
+    #[arg(long, value_delimiter = ',', value_name = "KMH")]
+    pub speeds: Vec<f64>,
+    /// A vehicle parameter and its values, `PATH=v1,v2,…` (dotted path into the
+    /// vehicle data, e.g. `front_damper.scale=0.8,1,1.2`); repeat for a grid.
+    #[arg(long = "param", value_name = "PATH=V1,V2,…")]
+    pub params: Vec<String>,
+    /// Which models to run per grid point.
+    #[arg(long, value_enum, default_value_t = SweepModels::Both)]
+    pub models: SweepModels,
+    /// Output file.
+    #[arg(long, value_name = "FILE", default_value = "sweep.csv")]
+    pub out: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = SweepFormat::Csv)]
+    pub format: SweepFormat,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
+}
+
+/// Models of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SweepModels {
+    /// The linear 7-DOF model.
+    Linear,
+    /// The nonlinear multibody model.
+    Nonlinear,
+    /// Both.
+    Both,
+}

@@ -1,0 +1,9 @@
+//! The subcommands, one module each.
+
+pub mod compare;
+pub mod excitation;
+pub mod influence;
+pub mod modes;
+pub mod single;
+pub mod study;
+pub mod sweep;

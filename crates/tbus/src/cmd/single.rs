@@ -1,0 +1,51 @@
+//! `tbus linear` and `tbus mbs`: one model, one CSV file.
+
+use crate::cli::{Common, LinearArgs, MbsArgs};
+use crate::error::Result;
+use crate::models;
+use crate::scenario::Scenario;
+
+/// `tbus linear [--params FILE] [--out FILE]`.
+pub fn linear(sc: &Scenario, c: &Common, a: &LinearArgs) -> Result<String> {
+    let params = models::linear_params(c, a.params.as_deref())?;
+    let model = models::linear_model(&params)?;
+    let h = models::linear_history(&model, sc)?;
+    crate::output::write_atomic(&a.out, h.to_csv().as_bytes())?;
+    Ok(format!(
+        "linear 7-DOF model ({}): {} samples over {} s at {} km/h on {}: wrote {}",
+        a.params
+            .as_ref()
+            .map_or("derived from the vehicle data".to_string(), |p| p
+                .display()
+                .to_string()),
+        h.len(),
+        sc.t_end,
+        sc.speed_kmh,
+        sc.track_source,
+        a.out.display()
+    ))
+}
+
+/// `tbus mbs [--variant V | --model FILE] [--out FILE]`.
+pub fn mbs(sc: &Scenario, c: &Common, a: &MbsArgs) -> Result<String> {
+    let (h, what) = match &a.model {
+        Some(p) => (models::mbs_file_history(p, sc)?, p.display().to_string()),
+        None => {
+            let data = models::vehicle(c)?;
+            let v = models::variant(a.variant);
+            (
+                models::nonlinear_history(&data, v, sc)?,
+                format!("29-body trolleybus, {v:?}"),
+            )
+        }
+    };
+    crate::output::write_atomic(&a.out, h.to_csv().as_bytes())?;
+    Ok(format!(
+        "multibody model ({what}): {} samples over {} s at {} km/h on {}: wrote {}",
+        h.len(),
+        sc.t_end,
+        sc.speed_kmh,
+        sc.track_source,
+        a.out.display()
+    ))
+}

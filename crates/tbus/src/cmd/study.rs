@@ -1,0 +1,186 @@
+//! `tbus study` (the default): both models over the track, CSV, SVG and reports.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::cli::{Common, StudyArgs};
+use crate::error::{CliError, Result};
+use crate::history::History;
+use crate::models;
+use crate::report::{self, Modes, Report};
+use crate::scenario::{AxleEvent, Scenario, axle_events};
+use crate::svg::{Band, Figure, Panel, Series};
+
+/// The plotted coordinates with the paper's figure numbers and titles.
+pub const FIGURES: [(&str, u32, &str); 4] = [
+    ("z", 6, "vertical displacement of the trolleybus body z"),
+    (
+        "z1",
+        7,
+        "vertical displacement of the left front half axle z1",
+    ),
+    (
+        "z2",
+        8,
+        "vertical displacement of the right front half axle z2",
+    ),
+    ("z3", 9, "vertical displacement of the rear axle z3"),
+];
+
+fn bands(events: &[AxleEvent]) -> Vec<Band> {
+    events
+        .iter()
+        .map(|e| Band {
+            t0: e.t0,
+            t1: e.t1,
+            label: format!("{} axle on an obstacle, {:.3}–{:.3} s", e.axle, e.t0, e.t1),
+        })
+        .collect()
+}
+
+fn mm(h: &History, c: &str) -> Vec<f64> {
+    h.column(c).unwrap_or(&[]).iter().map(|x| x * 1e3).collect()
+}
+
+/// The paper-layout figure (linear left, nonlinear right, same scales) and the overlay.
+pub fn figures(lin: &History, non: &History, events: &[AxleEvent]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (c, n, title) in FIGURES {
+        let b = bands(events);
+        let paired = Figure {
+            title: format!("Fig. {n}: {title}"),
+            y_label: format!("{c} (mm)"),
+            x_label: "t (s)".into(),
+            panels: vec![
+                Panel {
+                    title: "linear model".into(),
+                    series: vec![Series {
+                        name: format!("linear {c}"),
+                        t: &lin.t,
+                        v: mm(lin, c),
+                        color: "#1f4e9c",
+                        dashed: false,
+                    }],
+                    bands: b.clone(),
+                },
+                Panel {
+                    title: "nonlinear model".into(),
+                    series: vec![Series {
+                        name: format!("nonlinear {c}"),
+                        t: &non.t,
+                        v: mm(non, c),
+                        color: "#b3261e",
+                        dashed: false,
+                    }],
+                    bands: b.clone(),
+                },
+            ],
+        };
+        out.push((format!("fig{n}_{c}.svg"), paired.render()));
+        let overlay = Figure {
+            title: format!("{title}: linear and nonlinear overlaid"),
+            y_label: format!("{c} (mm)"),
+            x_label: "t (s)".into(),
+            panels: vec![Panel {
+                title: "both models".into(),
+                series: vec![
+                    Series {
+                        name: format!("linear {c}"),
+                        t: &lin.t,
+                        v: mm(lin, c),
+                        color: "#1f4e9c",
+                        dashed: false,
+                    },
+                    Series {
+                        name: format!("nonlinear {c}"),
+                        t: &non.t,
+                        v: mm(non, c),
+                        color: "#b3261e",
+                        dashed: true,
+                    },
+                ],
+                bands: b,
+            }],
+        };
+        out.push((format!("overlay_{c}.svg"), overlay.render()));
+    }
+    out
+}
+
+/// Runs both models and builds the report (no files written).
+pub fn compute(sc: &Scenario, c: &Common) -> Result<(History, History, Report)> {
+    let start = Instant::now();
+    let pb = crate::progress::bar(4, "study");
+    let data = models::vehicle(c)?;
+    let params = models::derive_params(&data)?;
+    let t0 = Instant::now();
+    let lin_model = models::linear_model(&params)?;
+    let lin = models::linear_history(&lin_model, sc)?;
+    let t_lin = t0.elapsed().as_secs_f64();
+    pb.inc(1);
+    let t0 = Instant::now();
+    let non = models::nonlinear_history(&data, trolleybus::Variant::Nonlinear, sc)?;
+    let t_non = t0.elapsed().as_secs_f64();
+    pb.inc(1);
+    let modes = Modes {
+        linear: models::linear_modes(&lin_model),
+        nonlinear: models::nonlinear_modes(&data)?,
+    };
+    pb.inc(1);
+    let events = axle_events(&sc.passage(lin_model.tyres())?, sc.t_end);
+    let mut timing = BTreeMap::new();
+    timing.insert("linear_s".to_string(), t_lin);
+    timing.insert("nonlinear_s".to_string(), t_non);
+    let mut r = report::build(sc, events, &lin, &non, modes, timing)?;
+    r.timing
+        .insert("total_s".into(), start.elapsed().as_secs_f64());
+    pb.finish_and_clear();
+    Ok((lin, non, r))
+}
+
+/// `tbus study --out DIR`.
+pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
+    let (lin, non, r) = compute(sc, c)?;
+    let dir = &a.out;
+    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
+        (dir.join("linear.csv"), lin.to_csv().into_bytes()),
+        (dir.join("nonlinear.csv"), non.to_csv().into_bytes()),
+    ];
+    for (name, svg) in figures(&lin, &non, &r.scenario.events) {
+        files.push((dir.join(name), svg.into_bytes()));
+    }
+    let json = serde_json::to_string_pretty(&r).map_err(CliError::model("report.json"))? + "\n";
+    files.push((dir.join("report.json"), json.into_bytes()));
+    files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
+    crate::output::write_all(&files)?;
+
+    let mut s = format!(
+        "study: ŠKODA 21 Tr, {} at {} km/h, {} s at {} Hz (linear {:.3} s, nonlinear {:.3} s)\n",
+        sc.track_source,
+        sc.speed_kmh,
+        sc.t_end,
+        sc.sample_rate,
+        r.timing["linear_s"],
+        r.timing["nonlinear_s"]
+    );
+    for (c, _, _) in FIGURES {
+        if let Some(p) = r.metrics.get(c) {
+            s += &format!(
+                "  {c:<3} max|x| linear {:7.2} mm, nonlinear {:7.2} mm; correlation {}\n",
+                p.linear.max_abs * 1e3,
+                p.nonlinear.max_abs * 1e3,
+                p.correlation.map_or("–".into(), |x| format!("{x:.3}"))
+            );
+        }
+    }
+    for k in &r.conclusions {
+        s += &format!(
+            "  [{}] {}\n",
+            if k.holds { "holds" } else { "fails" },
+            k.statement
+        );
+    }
+    s += &format!("wrote {} files to {}", files.len(), dir.display());
+    Ok(s)
+}

@@ -1,0 +1,90 @@
+//! The program's error type: every failure is one line naming its cause.
+
+use std::path::PathBuf;
+
+/// Why a `tbus` command failed. Displayed as one line on stderr; the exit status is 1.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CliError {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// A file or directory could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// A CSV file is malformed.
+    #[error("{path}:{line}: {reason}")]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An option value is out of range or inconsistent.
+    #[error("invalid --{name}: {reason}")]
+    Option {
+        /// The option, without the dashes.
+        name: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A road or track file is invalid.
+    #[error("{context}: {source}")]
+    Road {
+        /// Which input (the file, or "the default track").
+        context: String,
+        /// The road crate's error.
+        source: road::RoadError,
+    },
+    /// A metric could not be computed.
+    #[error("{context}: {source}")]
+    Compare {
+        /// Which history or column.
+        context: String,
+        /// The compare crate's error.
+        source: compare::CompareError,
+    },
+    /// A model (file or simulation) failed.
+    #[error("{context}: {reason}")]
+    Model {
+        /// Which model or file.
+        context: String,
+        /// The model crate's message.
+        reason: String,
+    },
+    /// A feature this build cannot provide yet.
+    #[error("not available yet: {0}")]
+    NotAvailable(String),
+}
+
+/// Shorthand for results of this program.
+pub type Result<T, E = CliError> = std::result::Result<T, E>;
+
+impl CliError {
+    /// Wraps a compare error with the history it concerns.
+    pub fn compare(context: impl Into<String>) -> impl FnOnce(compare::CompareError) -> CliError {
+        let context = context.into();
+        move |source| CliError::Compare { context, source }
+    }
+
+    /// Wraps a model crate's error with the model or file it concerns.
+    pub fn model<E: std::fmt::Display>(context: impl Into<String>) -> impl FnOnce(E) -> CliError {
+        let context = context.into();
+        move |e| CliError::Model {
+            context,
+            reason: e.to_string(),
+        }
+    }
+}

@@ -1,0 +1,195 @@
+//! Sampled time histories and their CSV form.
+//!
+//! A [`History`] is a time column `t` (s) and named value columns of equal length.
+//! The study's model histories have the columns [`STUDY_COLUMNS`]
+//! (`phi, theta, z, z1, z2, z3, phi3`: rad, rad, m, m, m, m, rad — roll and pitch
+//! of the body, vertical displacement of the body, left and right front half axle
+//! and rear axle, roll of the rear axle; displacements from static equilibrium,
+//! positive up; φ left side up, θ nose down positive).
+//!
+//! CSV: a header line `t,name1,name2,…`, then one line per sample, values printed
+//! with Rust's shortest round-trip representation (so reading a file back gives the
+//! same numbers bit for bit).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::{CliError, Result};
+
+/// The value columns of a model history, in CSV order after `t`.
+pub const STUDY_COLUMNS: [&str; 7] = ["phi", "theta", "z", "z1", "z2", "z3", "phi3"];
+
+/// A sampled history with named columns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct History {
+    /// Sample times (s), strictly increasing.
+    pub t: Vec<f64>,
+    /// Column names (without `t`).
+    pub names: Vec<String>,
+    /// `columns[j][i]` is column `j` at time `t[i]`.
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl History {
+    /// An empty history with the given column names.
+    pub fn new(names: &[&str]) -> Self {
+        Self {
+            t: Vec::new(),
+            names: names.iter().map(|s| s.to_string()).collect(),
+            columns: vec![Vec::new(); names.len()],
+        }
+    }
+
+    /// Appends one sample; `row` holds one value per column.
+    pub fn push(&mut self, t: f64, row: &[f64]) {
+        debug_assert_eq!(row.len(), self.columns.len());
+        self.t.push(t);
+        for (c, &x) in self.columns.iter_mut().zip(row) {
+            c.push(x);
+        }
+    }
+
+    /// The column called `name`.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|j| self.columns[j].as_slice())
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// The CSV text: header `t,<names>` and one line per sample.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::with_capacity(self.len() * (1 + self.names.len()) * 12);
+        s.push('t');
+        for n in &self.names {
+            s.push(',');
+            s.push_str(n);
+        }
+        s.push('\n');
+        for i in 0..self.len() {
+            let _ = write!(s, "{}", self.t[i]);
+            for c in &self.columns {
+                let _ = write!(s, ",{}", c[i]);
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Parses CSV text (first column must be `t`); `path` names the file in errors.
+    pub fn from_csv(text: &str, path: &Path) -> Result<Self> {
+        let bad = |line: usize, reason: String| CliError::Csv {
+            path: path.to_path_buf(),
+            line,
+            reason,
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let Some((_, header)) = lines.next() else {
+            return Err(bad(1, "empty file, expected a header `t,...`".into()));
+        };
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        if names.first() != Some(&"t") {
+            return Err(bad(
+                1,
+                format!("the first column must be `t`, found `{}`", names[0]),
+            ));
+        }
+        if names.len() < 2 {
+            return Err(bad(1, "no value columns after `t`".into()));
+        }
+        let mut h = History::new(&names[1..]);
+        let mut row = vec![0.0; names.len() - 1];
+        for (i, line) in lines {
+            let mut fields = line.split(',');
+            let n = i + 1;
+            let parse = |f: Option<&str>, col: &str| -> Result<f64> {
+                let f = f.ok_or_else(|| bad(n, format!("missing column `{col}`")))?;
+                let x: f64 = f.trim().parse().map_err(|_| {
+                    bad(
+                        n,
+                        format!("`{}` in column `{col}` is not a number", f.trim()),
+                    )
+                })?;
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err(bad(n, format!("non-finite value in column `{col}`")))
+                }
+            };
+            let t = parse(fields.next(), "t")?;
+            for (j, r) in row.iter_mut().enumerate() {
+                *r = parse(fields.next(), names[j + 1])?;
+            }
+            if fields.next().is_some() {
+                return Err(bad(
+                    n,
+                    format!("more than the {} columns of the header", names.len()),
+                ));
+            }
+            if let Some(&last) = h.t.last()
+                && t <= last
+            {
+                return Err(bad(
+                    n,
+                    format!("time {t} s does not increase (previous {last} s)"),
+                ));
+            }
+            h.push(t, &row);
+        }
+        if h.len() < 2 {
+            return Err(bad(1, format!("{} samples, at least 2 needed", h.len())));
+        }
+        Ok(h)
+    }
+
+    /// Reads and parses a CSV file.
+    pub fn read(path: &Path) -> Result<Self> {
+        Self::from_csv(&crate::output::read_text(path)?, path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_round_trips_bit_for_bit() {
+        let mut h = History::new(&STUDY_COLUMNS);
+        for i in 0..5 {
+            let t = i as f64 * 0.001;
+            let row: Vec<f64> = (0..7).map(|j| (t + j as f64).sin() * 1e-3 / 3.0).collect();
+            h.push(t, &row);
+        }
+        let text = h.to_csv();
+        assert!(text.starts_with("t,phi,theta,z,z1,z2,z3,phi3\n"));
+        let back = History::from_csv(&text, Path::new("x.csv")).unwrap();
+        assert_eq!(back, h);
+    }
+
+    #[test]
+    fn malformed_csv_names_line_and_column() {
+        let p = Path::new("bad.csv");
+        let e = History::from_csv("t,z\n0,1\n0.1,abc\n", p)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "bad.csv:3: `abc` in column `z` is not a number");
+        let e = History::from_csv("x,z\n0,1\n", p).unwrap_err().to_string();
+        assert!(e.contains("first column must be `t`"), "{e}");
+        let e = History::from_csv("t,z\n0,1\n0,2\n", p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("does not increase"), "{e}");
+        let e = History::from_csv("t,z\n0,1\n1\n", p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("missing column `z`"), "{e}");
+    }
+}

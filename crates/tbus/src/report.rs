@@ -1,0 +1,703 @@
+//! The study report: modal frequencies side by side, the metrics table, and the
+//! paper's conclusions recomputed from the metrics (never typed in).
+//!
+//! ## Metrics
+//! Per coordinate of [`STUDY_COLUMNS`] and model: extremes and their times, RMS over
+//! the whole run, and the decay of the free response:
+//!
+//! * body coordinates (φ, θ, z) decay in the *final free window*, from the moment the
+//!   last axle leaves the last obstacle to the end of the run;
+//! * unsprung coordinates decay in the free window after their own axle (z1, z2:
+//!   front; z3, φ3: rear) leaves an obstacle, at most [`UNSPRUNG_WINDOW`] long and
+//!   ending before the next obstacle; of those windows the one where the coordinate
+//!   moves most is used. The slow body motion that the axle follows is removed by
+//!   subtracting a centred moving average over [`UNSPRUNG_DETREND`] seconds, which
+//!   leaves the wheel-hop oscillation whose decay is meant.
+//!
+//! The decay figure is the exponential envelope rate σ (1/s) fitted to the peaks
+//! (`compare::envelope`), with the logarithmic decrement beside it.
+//!
+//! ## Conclusions (section 4 of the paper)
+//! 1. Nonlinear extremes are higher: `max|x|` of z, z1, z2, z3 larger in the nonlinear model.
+//! 2. Unsprung decay is slower in the nonlinear model: σ of z1, z2, z3 smaller.
+//! 3. Sprung decay is faster in the nonlinear model: σ of z larger.
+//! 4. "Not as different as supposed", quantified: for z, z1, z2, z3 the normalised
+//!    correlation of the two histories is at least [`SIMILAR_CORRELATION`] and the
+//!    extremes differ by less than [`SIMILAR_EXTREME_RATIO`] (relative).
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::error::{CliError, Result};
+use crate::history::{History, STUDY_COLUMNS};
+use crate::models::ModeRow;
+use crate::scenario::{AxleEvent, Scenario};
+
+/// Longest free window used for an unsprung decay (s): ten periods of a 10 Hz wheel hop.
+pub const UNSPRUNG_WINDOW: f64 = 1.0;
+/// Width of the moving average removed from unsprung histories before the decay fit (s):
+/// about one wheel-hop period, so the hop averages out and the body motion stays.
+pub const UNSPRUNG_DETREND: f64 = 0.1;
+/// Correlation at and above which two histories count as "not very different".
+pub const SIMILAR_CORRELATION: f64 = 0.8;
+/// Relative difference of extremes below which they count as "not very different".
+pub const SIMILAR_EXTREME_RATIO: f64 = 0.5;
+/// Noise floor of the peak search (fraction of the largest peak in the window).
+pub const PEAK_FLOOR: f64 = 0.02;
+
+/// The body coordinates; the others are unsprung.
+const SPRUNG: [&str; 3] = ["phi", "theta", "z"];
+
+/// Decay of one coordinate in one free window.
+#[derive(Debug, Clone, Serialize)]
+pub struct Decay {
+    /// Start of the window (s).
+    pub t0: f64,
+    /// End of the window (s).
+    pub t1: f64,
+    /// Envelope rate σ (1/s); `None` with fewer than three peaks.
+    pub envelope_rate: Option<f64>,
+    /// Logarithmic decrement (–); `None` with fewer than two peaks of one polarity.
+    pub log_decrement: Option<f64>,
+    /// Damped period of the peaks used by the decrement (s).
+    pub period: Option<f64>,
+    /// Peaks in the envelope fit.
+    pub peaks: usize,
+}
+
+/// Metrics of one coordinate of one model.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoordMetrics {
+    /// Largest value (m or rad).
+    pub max: f64,
+    /// Its time (s).
+    pub t_max: f64,
+    /// Smallest value (m or rad).
+    pub min: f64,
+    /// Its time (s).
+    pub t_min: f64,
+    /// max − min.
+    pub peak_to_peak: f64,
+    /// max(|max|, |min|).
+    pub max_abs: f64,
+    /// RMS over the run.
+    pub rms: f64,
+    /// Decay of the free response (see the module docs).
+    pub decay: Decay,
+}
+
+/// Nonlinear against linear, one coordinate.
+#[derive(Debug, Clone, Serialize)]
+pub struct PairMetrics {
+    /// The linear 7-DOF model.
+    pub linear: CoordMetrics,
+    /// The nonlinear multibody model.
+    pub nonlinear: CoordMetrics,
+    /// Largest |nonlinear − linear| (m or rad).
+    pub max_abs_diff: f64,
+    /// RMS of nonlinear − linear.
+    pub rms_diff: f64,
+    /// rms_diff / rms(linear).
+    pub rel_rms_diff: Option<f64>,
+    /// Normalised correlation of the two histories.
+    pub correlation: Option<f64>,
+    /// Time shift of nonlinear against linear (s, + nonlinear lags), within ±0.2 s.
+    pub time_shift: Option<f64>,
+    /// nonlinear max_abs / linear max_abs.
+    pub extreme_ratio: f64,
+}
+
+/// Extremes of one coordinate in one window, both models.
+#[derive(Debug, Clone, Serialize)]
+pub struct WindowExtremes {
+    /// Linear max, min.
+    pub linear: [f64; 2],
+    /// Nonlinear max, min.
+    pub nonlinear: [f64; 2],
+}
+
+/// The window from one axle event to the next event (or the end).
+#[derive(Debug, Clone, Serialize)]
+pub struct Window {
+    /// Axle that enters the obstacle.
+    pub axle: String,
+    /// Start (s): the axle reaches the obstacle.
+    pub t0: f64,
+    /// End (s): the next event or the end of the run.
+    pub t1: f64,
+    /// Per coordinate.
+    pub coordinates: BTreeMap<String, WindowExtremes>,
+}
+
+/// One of the paper's conclusions checked on our models.
+#[derive(Debug, Clone, Serialize)]
+pub struct Conclusion {
+    /// Short key.
+    pub id: String,
+    /// The paper's statement.
+    pub statement: String,
+    /// How it is decided here.
+    pub criterion: String,
+    /// Whether it holds on our models.
+    pub holds: bool,
+    /// The numbers that decide it.
+    pub numbers: BTreeMap<String, f64>,
+}
+
+/// A mode pair: the i-th mode of each model by ascending frequency.
+#[derive(Debug, Clone, Serialize)]
+pub struct Modes {
+    /// Linear 7-DOF model.
+    pub linear: Vec<ModeRow>,
+    /// Nonlinear multibody model (linearised about static equilibrium).
+    pub nonlinear: Vec<ModeRow>,
+}
+
+/// Scenario facts recorded in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioFacts {
+    /// Track source.
+    pub track: String,
+    /// Speed (km/h).
+    pub speed_kmh: f64,
+    /// Output sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// End time (s).
+    pub t_end_s: f64,
+    /// Axle passages over the non-flat road.
+    pub events: Vec<AxleEvent>,
+}
+
+/// The whole report (`report.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// What was run.
+    pub scenario: ScenarioFacts,
+    /// Natural modes of both models.
+    pub modes: Modes,
+    /// Per coordinate.
+    pub metrics: BTreeMap<String, PairMetrics>,
+    /// Extremes between successive axle events.
+    pub windows: Vec<Window>,
+    /// The paper's conclusions.
+    pub conclusions: Vec<Conclusion>,
+    /// Wall-clock times (s); ignored by the golden comparison.
+    pub timing: BTreeMap<String, f64>,
+}
+
+fn ctx(model: &str, c: &str) -> String {
+    format!("{model} model, {c}")
+}
+
+/// Centred moving average over `width` seconds (uniform grid assumed), removed.
+fn detrend(t: &[f64], v: &[f64], width: f64) -> Vec<f64> {
+    if t.len() < 3 {
+        return v.to_vec();
+    }
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let half = ((0.5 * width / dt).round() as usize).max(1);
+    let mut prefix = vec![0.0; v.len() + 1];
+    for i in 0..v.len() {
+        prefix[i + 1] = prefix[i] + v[i];
+    }
+    (0..v.len())
+        .map(|i| {
+            let a = i.saturating_sub(half);
+            let b = (i + half + 1).min(v.len());
+            v[i] - (prefix[b] - prefix[a]) / (b - a) as f64
+        })
+        .collect()
+}
+
+fn decay_in(t: &[f64], v: &[f64], t0: f64, t1: f64, detrend_width: Option<f64>) -> Result<Decay> {
+    let (tw, vw) = compare::window(t, v, t0, t1).map_err(CliError::compare("decay window"))?;
+    let vw: Vec<f64> = match detrend_width {
+        Some(w) => detrend(tw, vw, w),
+        None => vw.to_vec(),
+    };
+    // The moving average is exact (linear, time-invariant: a damped exponential keeps
+    // its rate) only where its whole width lies inside the window: search there.
+    let edge = detrend_width.map_or(0.0, |w| 0.5 * w);
+    let opts = compare::DecayOptions::default()
+        .floor_rel(PEAK_FLOOR)
+        .window(t0 + edge, (t1 - edge).max(t0 + edge));
+    let env = if tw.len() >= 3 {
+        compare::envelope(tw, &vw, &opts).ok()
+    } else {
+        None
+    };
+    let dec = if tw.len() >= 3 {
+        compare::log_decrement(tw, &vw, &opts).ok()
+    } else {
+        None
+    };
+    Ok(Decay {
+        t0,
+        t1,
+        envelope_rate: env.map(|e| e.rate),
+        log_decrement: dec.map(|d| d.delta),
+        period: dec.map(|d| d.period),
+        peaks: env.map_or(0, |e| e.peaks),
+    })
+}
+
+/// The free windows (between the end of one event and the start of the next).
+fn free_windows(events: &[AxleEvent], t_end: f64) -> Vec<(String, f64, f64)> {
+    let mut out = Vec::new();
+    for (k, e) in events.iter().enumerate() {
+        let next = events
+            .iter()
+            .skip(k + 1)
+            .map(|n| n.t0)
+            .find(|&s| s >= e.t1)
+            .unwrap_or(t_end);
+        if next > e.t1 {
+            out.push((e.axle.clone(), e.t1, next));
+        }
+    }
+    out
+}
+
+fn own_axle(c: &str) -> &'static str {
+    match c {
+        "z1" | "z2" => "front",
+        _ => "rear",
+    }
+}
+
+fn coord_metrics(
+    t: &[f64],
+    v: &[f64],
+    events: &[AxleEvent],
+    c: &str,
+    model: &str,
+    t_end: f64,
+) -> Result<CoordMetrics> {
+    let e = compare::extremes(t, v).map_err(CliError::compare(ctx(model, c)))?;
+    let rms = compare::rms(t, v).map_err(CliError::compare(ctx(model, c)))?;
+    let windows = free_windows(events, t_end);
+    let decay = if SPRUNG.contains(&c) {
+        let t0 = events.iter().map(|e| e.t1).fold(0.0, f64::max);
+        decay_in(t, v, t0, t_end, None)?
+    } else {
+        let mut best: Option<(f64, Decay)> = None;
+        for (axle, a, b) in windows.iter().filter(|w| w.0 == own_axle(c)) {
+            let b = b.min(a + UNSPRUNG_WINDOW);
+            let amp = compare::extremes_in(t, v, *a, b)
+                .map(|x| x.max_abs())
+                .unwrap_or(0.0);
+            let _ = axle;
+            if best.as_ref().is_none_or(|(m, _)| amp > *m) {
+                best = Some((amp, decay_in(t, v, *a, b, Some(UNSPRUNG_DETREND))?));
+            }
+        }
+        match best {
+            Some((_, d)) => d,
+            None => decay_in(t, v, 0.0, t_end, Some(UNSPRUNG_DETREND))?,
+        }
+    };
+    Ok(CoordMetrics {
+        max: e.max,
+        t_max: e.t_max,
+        min: e.min,
+        t_min: e.t_min,
+        peak_to_peak: e.peak_to_peak,
+        max_abs: e.max_abs(),
+        rms,
+        decay,
+    })
+}
+
+fn column<'a>(h: &'a History, c: &str, model: &str) -> Result<&'a [f64]> {
+    h.column(c).ok_or_else(|| CliError::Model {
+        context: format!("{model} model"),
+        reason: format!("no column `{c}` in its history"),
+    })
+}
+
+/// Builds the report from the two histories (same output grid) and the modes.
+pub fn build(
+    sc: &Scenario,
+    events: Vec<AxleEvent>,
+    lin: &History,
+    non: &History,
+    modes: Modes,
+    timing: BTreeMap<String, f64>,
+) -> Result<Report> {
+    let mut metrics = BTreeMap::new();
+    for c in STUDY_COLUMNS {
+        let (a, b) = (column(lin, c, "linear")?, column(non, c, "nonlinear")?);
+        let ml = coord_metrics(&lin.t, a, &events, c, "linear", sc.t_end)?;
+        let mn = coord_metrics(&non.t, b, &events, c, "nonlinear", sc.t_end)?;
+        let d = compare::difference(&lin.t, a, &non.t, b)
+            .map_err(CliError::compare(format!("difference of {c}")))?;
+        let shift = compare::time_shift(&lin.t, a, &non.t, b, 0.2)
+            .ok()
+            .map(|s| s.shift);
+        metrics.insert(
+            c.to_string(),
+            PairMetrics {
+                extreme_ratio: if ml.max_abs > 0.0 {
+                    mn.max_abs / ml.max_abs
+                } else {
+                    f64::NAN
+                },
+                linear: ml,
+                nonlinear: mn,
+                max_abs_diff: d.max_abs_diff,
+                rms_diff: d.rms_diff,
+                rel_rms_diff: d.rel_rms_diff,
+                correlation: d.correlation,
+                time_shift: shift,
+            },
+        );
+    }
+    let mut windows = Vec::new();
+    for (k, e) in events.iter().enumerate() {
+        let t1 = events.get(k + 1).map_or(sc.t_end, |n| n.t0);
+        let mut coordinates = BTreeMap::new();
+        for c in STUDY_COLUMNS {
+            let (a, b) = (column(lin, c, "linear")?, column(non, c, "nonlinear")?);
+            let (Ok(x), Ok(y)) = (
+                compare::extremes_in(&lin.t, a, e.t0, t1),
+                compare::extremes_in(&non.t, b, e.t0, t1),
+            ) else {
+                continue;
+            };
+            coordinates.insert(
+                c.to_string(),
+                WindowExtremes {
+                    linear: [x.max, x.min],
+                    nonlinear: [y.max, y.min],
+                },
+            );
+        }
+        windows.push(Window {
+            axle: e.axle.clone(),
+            t0: e.t0,
+            t1,
+            coordinates,
+        });
+    }
+    let conclusions = conclusions(&metrics);
+    Ok(Report {
+        scenario: ScenarioFacts {
+            track: sc.track_source.clone(),
+            speed_kmh: sc.speed_kmh,
+            sample_rate_hz: sc.sample_rate,
+            t_end_s: sc.t_end,
+            events,
+        },
+        modes,
+        metrics,
+        windows,
+        conclusions,
+        timing,
+    })
+}
+
+/// The paper's conclusions, decided by the metrics.
+pub fn conclusions(m: &BTreeMap<String, PairMetrics>) -> Vec<Conclusion> {
+    let mut out = Vec::new();
+    let plotted = ["z", "z1", "z2", "z3"];
+
+    let mut numbers = BTreeMap::new();
+    let mut holds = true;
+    for c in plotted {
+        if let Some(p) = m.get(c) {
+            numbers.insert(format!("{c}.linear_max_abs"), p.linear.max_abs);
+            numbers.insert(format!("{c}.nonlinear_max_abs"), p.nonlinear.max_abs);
+            numbers.insert(format!("{c}.ratio"), p.extreme_ratio);
+            holds &= p.nonlinear.max_abs > p.linear.max_abs;
+        } else {
+            holds = false;
+        }
+    }
+    out.push(Conclusion {
+        id: "extremes_higher_nonlinear".into(),
+        statement:
+            "In the nonlinear model the extreme values of the vertical displacements are higher."
+                .into(),
+        criterion: "max|x| nonlinear > max|x| linear for each of z, z1, z2, z3".into(),
+        holds,
+        numbers,
+    });
+
+    let rate = |p: &CoordMetrics| p.decay.envelope_rate;
+    let mut numbers = BTreeMap::new();
+    let mut holds = true;
+    for c in ["z1", "z2", "z3"] {
+        match m.get(c).map(|p| (rate(&p.linear), rate(&p.nonlinear))) {
+            Some((Some(a), Some(b))) => {
+                numbers.insert(format!("{c}.linear_rate"), a);
+                numbers.insert(format!("{c}.nonlinear_rate"), b);
+                holds &= b < a;
+            }
+            _ => holds = false,
+        }
+    }
+    out.push(Conclusion {
+        id: "unsprung_decay_slower_nonlinear".into(),
+        statement: "The decay of the dynamic responses of the unsprung masses is slower in the nonlinear model.".into(),
+        criterion: "envelope rate σ nonlinear < σ linear for each of z1, z2, z3 (free window after the own axle's obstacle, body motion removed)".into(),
+        holds,
+        numbers,
+    });
+
+    let mut numbers = BTreeMap::new();
+    let holds = match m.get("z").map(|p| (rate(&p.linear), rate(&p.nonlinear))) {
+        Some((Some(a), Some(b))) => {
+            numbers.insert("z.linear_rate".into(), a);
+            numbers.insert("z.nonlinear_rate".into(), b);
+            b > a
+        }
+        _ => false,
+    };
+    out.push(Conclusion {
+        id: "sprung_decay_faster_nonlinear".into(),
+        statement:
+            "The decay of the dynamic response of the sprung mass is faster in the nonlinear model."
+                .into(),
+        criterion:
+            "envelope rate σ of z nonlinear > linear (final free window after the last obstacle)"
+                .into(),
+        holds,
+        numbers,
+    });
+
+    let mut numbers = BTreeMap::new();
+    let mut holds = true;
+    for c in plotted {
+        match m.get(c) {
+            Some(p) => {
+                let corr = p.correlation.unwrap_or(f64::NAN);
+                let rel = (p.extreme_ratio - 1.0).abs();
+                numbers.insert(format!("{c}.correlation"), corr);
+                numbers.insert(format!("{c}.extreme_rel_diff"), rel);
+                if let Some(r) = p.rel_rms_diff {
+                    numbers.insert(format!("{c}.rel_rms_diff"), r);
+                }
+                holds &= corr >= SIMILAR_CORRELATION && rel < SIMILAR_EXTREME_RATIO;
+            }
+            None => holds = false,
+        }
+    }
+    out.push(Conclusion {
+        id: "not_as_different_as_supposed".into(),
+        statement: "But the results are not as different as it was supposed.".into(),
+        criterion: format!(
+            "for each of z, z1, z2, z3: correlation ≥ {SIMILAR_CORRELATION} and |extreme ratio − 1| < {SIMILAR_EXTREME_RATIO}"
+        ),
+        holds,
+        numbers,
+    });
+    out
+}
+
+fn mm(x: f64) -> String {
+    format!("{:.2}", x * 1e3)
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or("–".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The Markdown report.
+pub fn markdown(r: &Report) -> String {
+    let mut s = String::new();
+    s += "# Trolleybus vertical dynamics: linear 7-DOF vs nonlinear multibody\n\n";
+    s += &format!(
+        "Track: {}; speed {} km/h; output at {} Hz for {} s. Displacements from static \
+         equilibrium, positive up; φ left side up, θ nose down positive.\n\n",
+        r.scenario.track, r.scenario.speed_kmh, r.scenario.sample_rate_hz, r.scenario.t_end_s
+    );
+    s += "Axle passages over the obstacles (s): ";
+    s += &r
+        .scenario
+        .events
+        .iter()
+        .map(|e| format!("{} {:.3}–{:.3}", e.axle, e.t0, e.t1))
+        .collect::<Vec<_>>()
+        .join(", ");
+    s += "\n\n## Natural modes\n\n| # | linear f (Hz) | ζ | shape | nonlinear f (Hz) | ζ | shape |\n|---|---|---|---|---|---|---|\n";
+    for i in 0..r.modes.linear.len().max(r.modes.nonlinear.len()) {
+        let cell = |m: Option<&ModeRow>| {
+            m.map_or(" | | ".to_string(), |m| {
+                format!(
+                    "{:.3} | {:.3} | {}",
+                    m.frequency_hz, m.damping_ratio, m.dominant
+                )
+            })
+        };
+        s += &format!(
+            "| {} | {} | {} |\n",
+            i + 1,
+            cell(r.modes.linear.get(i)),
+            cell(r.modes.nonlinear.get(i))
+        );
+    }
+    s += "\n## Metrics\n\nDisplacements in mm, rotations in mrad; σ is the envelope decay rate (1/s), δ the logarithmic decrement.\n\n";
+    s += "| coordinate | model | max | t max (s) | min | t min (s) | RMS | σ (1/s) | δ | window (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    for c in STUDY_COLUMNS {
+        let Some(p) = r.metrics.get(c) else { continue };
+        for (name, m) in [("linear", &p.linear), ("nonlinear", &p.nonlinear)] {
+            s += &format!(
+                "| {c} | {name} | {} | {:.3} | {} | {:.3} | {} | {} | {} | {:.2}–{:.2} |\n",
+                mm(m.max),
+                m.t_max,
+                mm(m.min),
+                m.t_min,
+                mm(m.rms),
+                opt(m.decay.envelope_rate, 3),
+                opt(m.decay.log_decrement, 3),
+                m.decay.t0,
+                m.decay.t1
+            );
+        }
+    }
+    s += "\n| coordinate | max |Δ| | RMS Δ | RMS Δ / RMS lin | correlation | shift (s) | extreme ratio |\n|---|---|---|---|---|---|---|\n";
+    for c in STUDY_COLUMNS {
+        let Some(p) = r.metrics.get(c) else { continue };
+        s += &format!(
+            "| {c} | {} | {} | {} | {} | {} | {:.3} |\n",
+            mm(p.max_abs_diff),
+            mm(p.rms_diff),
+            opt(p.rel_rms_diff, 3),
+            opt(p.correlation, 3),
+            opt(p.time_shift, 4),
+            p.extreme_ratio
+        );
+    }
+    s += "\n## The paper's conclusions, checked on these models\n\n";
+    for c in &r.conclusions {
+        s += &format!(
+            "- **{}** — {}  \n  criterion: {}  \n  numbers: {}\n",
+            if c.holds { "holds" } else { "does not hold" },
+            c.statement,
+            c.criterion,
+            c.numbers
+                .iter()
+                .map(|(k, v)| format!("{k} = {v:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detrend_removes_a_slow_line_and_keeps_a_fast_sine() {
+        // v = 0.5 t + 0.01 sin(2π·10 t): a centred 0.1 s average removes the line exactly
+        // (symmetric window) and a whole period of the sine, leaving the sine.
+        let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 1e-3).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&x| 0.5 * x + 0.01 * (2.0 * std::f64::consts::PI * 10.0 * x).sin())
+            .collect();
+        let d = detrend(&t, &v, 0.1);
+        for i in 100..900 {
+            let want = 0.01 * (2.0 * std::f64::consts::PI * 10.0 * t[i]).sin();
+            // a 101-sample window over a 100-sample period leaves ~1 % of the sine
+            assert!((d[i] - want).abs() < 2e-4, "{i}: {} vs {want}", d[i]);
+        }
+    }
+
+    fn damped(zeta: f64, f: f64, a: f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..=9000).map(|i| i as f64 * 1e-3).collect();
+        let w = 2.0 * std::f64::consts::PI * f;
+        let v = t
+            .iter()
+            .map(|&x| {
+                if x < 1.0 {
+                    0.0
+                } else {
+                    a * (-zeta * w * (x - 1.0)).exp() * (w * (x - 1.0)).sin()
+                }
+            })
+            .collect();
+        (t, v)
+    }
+
+    #[test]
+    fn conclusions_follow_the_metrics() {
+        // Nonlinear = larger, slower-decaying unsprung, faster-decaying sprung: all
+        // four conclusions hold; swap the models and the first three fail.
+        let ev = vec![
+            AxleEvent {
+                axle: "front".into(),
+                t0: 0.95,
+                t1: 1.0,
+            },
+            AxleEvent {
+                axle: "rear".into(),
+                t0: 0.95,
+                t1: 1.0,
+            },
+        ];
+        let mk = |zs: f64, zu: f64, a: f64| {
+            let mut m = BTreeMap::new();
+            for c in ["z", "z1", "z2", "z3"] {
+                let (zeta, f) = if c == "z" { (zs, 1.2) } else { (zu, 10.0) };
+                let (t, v) = damped(zeta, f, a);
+                m.insert(
+                    c,
+                    (
+                        t.clone(),
+                        v.clone(),
+                        coord_metrics(&t, &v, &ev, c, "x", 9.0).unwrap(),
+                    ),
+                );
+            }
+            m
+        };
+        let lin = mk(0.10, 0.20, 0.010);
+        let non = mk(0.15, 0.12, 0.011);
+        let pair = |a: &BTreeMap<&str, (Vec<f64>, Vec<f64>, CoordMetrics)>,
+                    b: &BTreeMap<&str, (Vec<f64>, Vec<f64>, CoordMetrics)>| {
+            let mut m = BTreeMap::new();
+            for c in ["z", "z1", "z2", "z3"] {
+                let (ta, va, ma) = &a[c];
+                let (_, vb, mb) = &b[c];
+                let d = compare::difference(ta, va, ta, vb).unwrap();
+                m.insert(
+                    c.to_string(),
+                    PairMetrics {
+                        extreme_ratio: mb.max_abs / ma.max_abs,
+                        linear: ma.clone(),
+                        nonlinear: mb.clone(),
+                        max_abs_diff: d.max_abs_diff,
+                        rms_diff: d.rms_diff,
+                        rel_rms_diff: d.rel_rms_diff,
+                        correlation: d.correlation,
+                        time_shift: None,
+                    },
+                );
+            }
+            m
+        };
+        let c = conclusions(&pair(&lin, &non));
+        assert!(c.iter().all(|x| x.holds), "{c:#?}");
+        let c = conclusions(&pair(&non, &lin));
+        assert!(c[..3].iter().all(|x| !x.holds), "{c:#?}");
+        // The decay rates found are the envelope rates ζω of the synthetic histories
+        // (the 10 Hz one after removing a 0.1 s moving average, which scales the
+        // oscillation but not its decay): within 3 %.
+        let z1 = &lin["z1"].2.decay;
+        let want = 0.20 * 2.0 * std::f64::consts::PI * 10.0;
+        assert!(
+            (z1.envelope_rate.unwrap() - want).abs() < 0.03 * want,
+            "{z1:?}"
+        );
+        let z = &lin["z"].2.decay;
+        let want = 0.10 * 2.0 * std::f64::consts::PI * 1.2;
+        assert!(
+            (z.envelope_rate.unwrap() - want).abs() < 0.03 * want,
+            "{z:?}"
+        );
+    }
+}

@@ -1,0 +1,147 @@
+//! The run every command shares: track, speed, output grid, and the passage of a
+//! set of tyres over the track.
+
+use road::{Motion, Passage, Track, Tyre};
+
+use crate::cli::Common;
+use crate::error::{CliError, Result};
+
+/// Validated common options.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The track (default: ŠKODA VÝZKUM).
+    pub track: Track,
+    /// Where the track came from, for reports.
+    pub track_source: String,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Speed (km/h) as given.
+    pub speed_kmh: f64,
+    /// Output sample rate (Hz).
+    pub sample_rate: f64,
+    /// End time (s).
+    pub t_end: f64,
+}
+
+fn in_range(name: &'static str, x: f64, lo: f64, hi: f64, lo_open: bool, unit: &str) -> Result<()> {
+    let ok = x.is_finite() && (if lo_open { x > lo } else { x >= lo }) && x <= hi;
+    if ok {
+        Ok(())
+    } else {
+        let l = if lo_open { "(" } else { "[" };
+        Err(CliError::Option {
+            name,
+            reason: format!("{x} {unit} is outside {l}{lo}, {hi}] {unit}"),
+        })
+    }
+}
+
+impl Scenario {
+    /// Checks the common options and loads the track.
+    pub fn from_common(c: &Common) -> Result<Self> {
+        in_range("speed", c.speed, 0.0, 200.0, true, "km/h")?;
+        in_range("sample-rate", c.sample_rate, 10.0, 20000.0, false, "Hz")?;
+        in_range("t-end", c.t_end, 0.0, 600.0, true, "s")?;
+        if c.t_end * c.sample_rate > 5.0e6 {
+            return Err(CliError::Option {
+                name: "sample-rate",
+                reason: format!(
+                    "{} Hz over {} s is more than 5 million samples",
+                    c.sample_rate, c.t_end
+                ),
+            });
+        }
+        let (track, track_source) = match &c.track {
+            Some(p) => {
+                let text = crate::output::read_text(p)?;
+                let t = Track::from_toml_str(&text).map_err(|source| CliError::Road {
+                    context: p.display().to_string(),
+                    source,
+                })?;
+                (t, p.display().to_string())
+            }
+            None => (
+                Track::skoda_vyzkum(),
+                "embedded ŠKODA VÝZKUM test track".into(),
+            ),
+        };
+        Ok(Self {
+            track,
+            track_source,
+            speed: c.speed / 3.6,
+            speed_kmh: c.speed,
+            sample_rate: c.sample_rate,
+            t_end: c.t_end,
+        })
+    }
+
+    /// The output times `i / f_s`, `i = 0 … ⌊t_end·f_s⌋` (s).
+    pub fn times(&self) -> Vec<f64> {
+        let n = (self.t_end * self.sample_rate + 1e-9).floor() as usize;
+        (0..=n).map(|i| i as f64 / self.sample_rate).collect()
+    }
+
+    /// The passage of `tyres` over the track at the constant speed, front axle at
+    /// x = 0 at t = 0.
+    pub fn passage(&self, tyres: Vec<Tyre>) -> Result<Passage> {
+        let motion = Motion::constant(self.speed).map_err(|source| CliError::Road {
+            context: "--speed".into(),
+            source,
+        })?;
+        Passage::new(self.track.clone(), motion, tyres).map_err(|source| CliError::Road {
+            context: self.track_source.clone(),
+            source,
+        })
+    }
+}
+
+/// One axle's passage over the non-flat parts of the road, for plots and windows.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AxleEvent {
+    /// `"front"` or `"rear"` (or the offset in metres for other vehicles).
+    pub axle: String,
+    /// Start (s).
+    pub t0: f64,
+    /// End (s).
+    pub t1: f64,
+}
+
+/// The time intervals during which each axle (tyres grouped by offset) has a tyre
+/// on a non-flat part of the road, clipped to `[0, t_end]`, in time order.
+pub fn axle_events(p: &Passage, t_end: f64) -> Vec<AxleEvent> {
+    let mut offsets: Vec<f64> = p.tyres().iter().map(|t| t.offset).collect();
+    offsets.sort_by(f64::total_cmp);
+    offsets.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let mut out = Vec::new();
+    for (k, &off) in offsets.iter().enumerate() {
+        let mut iv: Vec<(f64, f64)> = p
+            .tyres()
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| (t.offset - off).abs() < 1e-9)
+            .flat_map(|(i, _)| p.support_times(i).iter().copied())
+            .map(|(a, b)| (a.max(0.0), b.min(t_end)))
+            .filter(|(a, b)| b > a)
+            .collect();
+        iv.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut merged: Vec<(f64, f64)> = Vec::new();
+        for (a, b) in iv {
+            match merged.last_mut() {
+                Some(last) if a <= last.1 => last.1 = last.1.max(b),
+                _ => merged.push((a, b)),
+            }
+        }
+        let name = match (k, offsets.len()) {
+            (0, _) => "front".to_string(),
+            (1, 2) => "rear".to_string(),
+            _ => format!("axle at {off} m"),
+        };
+        out.extend(merged.into_iter().map(|(t0, t1)| AxleEvent {
+            axle: name.clone(),
+            t0,
+            t1,
+        }));
+    }
+    out.sort_by(|a, b| a.t0.total_cmp(&b.t0));
+    out
+}
