@@ -1,0 +1,291 @@
+//! The t coefficients of eq. (11), the constants K_ji,r and L_ji,r of eq. (13), and the
+//! modal route that computes the same residues from eigenvectors.
+//!
+//! # Paper's route (in σ = s/ρ)
+//! With the monic `D̂(σ) = D̃(σ)/D̃_14 = ∏_r (σ² + p̃_r σ + r̃_r)`, `p̃ = p/ρ`, `r̃ = r/ρ²`,
+//! eq. (11) gives the quotients `t̃_r(σ) = D̂(σ)/(σ² + p̃_r σ + r̃_r)` (degree 12, zero
+//! remainder up to round-off, reported). Eq. (13) is then the 14×14 linear system
+//! `Σ_r K̃_r σ t̃_r(σ) + L̃_r t̃_r(σ) = Ñ_ji(σ)/D̃_14`, power by power, whose matrix does not
+//! depend on (j, i): one LU serves all 49 right-hand sides. Back in s:
+//! `(S⁻¹)_ji = Σ_r (K_ji,r s + L_ji,r)/(s² + p_r s + r_r)` with `K = K̃/ρ`, `L = L̃`.
+//! In the paper's notation `(S⁻¹)_ji = (−1)^(j+i) D_ji/D`, so its K, L are ours times (−1)^(j+i).
+//!
+//! # Analytic solution of (13)
+//! The monomial system above is ill-conditioned when the roots spread over a decade (for
+//! the reference set its condition number is ≈ 2e7 even in σ, and its residues are only
+//! ≈ 1e-5 accurate). The paper solves (13) analytically (its ref. 14): evaluating (12) at a root
+//! s_r of factor r kills every term but r, since every other t_k contains that factor:
+//! `K_r s_r + L_r = N_ji(s_r) / t_r(s_r)`, `t_r(s_r) = A_14 ∏_{k≠r}(s_r² + p_k s_r + r_k)`.
+//! With N_ji(s_r) = adj S(s_r)_ji from explicit 6×6 minors of the exact matrix (not the
+//! interpolated polynomial) this is accurate to round-off; it is what the response uses.
+//!
+//! # Modal route
+//! M, B, K are symmetric, so at a simple root λ the left and right null vectors of
+//! `P(λ) = Mλ² + Bλ + K` coincide: with v the q-part of the state-matrix eigenvector,
+//! `Res_λ P⁻¹ = v vᵀ / (vᵀ P'(λ) v)`, `P' = 2λM + B`. Then `Res_λ (S⁻¹)_ji = Res_λ P⁻¹_ji m_ii`
+//! and a pair gives `K = R_a + R_b`, `L = −(R_a s_b + R_b s_a)`.
+
+use crate::Linear7Error;
+use crate::assemble::{Matrices, N};
+use crate::determinant::{Determinants, SMatrix, adjugate_minors};
+use crate::linalg::Lu;
+use crate::poly;
+use crate::roots::Quadratic;
+use num_complex::Complex64 as C;
+
+/// K_ji,r and L_ji,r for all (j, i, r), plus diagnostics of the route that produced them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Residues {
+    /// `k[(j*7 + i)*nq + r]` = K_ji,r (unit of (S⁻¹)_ji times s).
+    pub k: Vec<f64>,
+    /// `l[(j*7 + i)*nq + r]` = L_ji,r (unit of (S⁻¹)_ji times s²).
+    pub l: Vec<f64>,
+    /// Number of quadratic factors (7).
+    pub nq: usize,
+    /// Largest |remainder| of eq. (11) relative to the largest coefficient of D̂.
+    pub division_remainder: f64,
+    /// 1-norm condition number of the (scaled) matrix of eq. (13); NaN for the modal route.
+    pub condition: f64,
+}
+
+impl Residues {
+    /// K_ji,r.
+    #[must_use]
+    pub fn k(&self, j: usize, i: usize, r: usize) -> f64 {
+        self.k[(j * N + i) * self.nq + r]
+    }
+
+    /// L_ji,r.
+    #[must_use]
+    pub fn l(&self, j: usize, i: usize, r: usize) -> f64 {
+        self.l[(j * N + i) * self.nq + r]
+    }
+
+    /// Residue of (S⁻¹)_ji at root `root` (0 or 1) of quadratic `r`:
+    /// `(K s_a + L)/(s_a − s_b)`.
+    #[must_use]
+    pub fn residue(&self, quads: &[Quadratic], j: usize, i: usize, r: usize, root: usize) -> C {
+        let q = &quads[r];
+        let (a, b) = (q.roots[root], q.roots[1 - root]);
+        (self.k(j, i, r) * a + self.l(j, i, r)) / (a - b)
+    }
+
+    /// Σ_r (K s + L)/(s² + p s + r) = (S⁻¹)_ji(s) at a complex s.
+    #[must_use]
+    pub fn eval(&self, quads: &[Quadratic], j: usize, i: usize, s: C) -> C {
+        let mut acc = C::new(0.0, 0.0);
+        for (r, q) in quads.iter().enumerate() {
+            acc += (self.k(j, i, r) * s + self.l(j, i, r)) / (s * s + q.p * s + q.r);
+        }
+        acc
+    }
+}
+
+/// The paper's route: eqs. (11) and (13) in σ, one LU for all 49 (j, i).
+pub fn paper_route(dets: &Determinants, quads: &[Quadratic]) -> Result<Residues, Linear7Error> {
+    let rho = dets.rho;
+    let nq = quads.len();
+    let lead = dets.d[14];
+    let dhat: Vec<f64> = dets.d.iter().map(|v| v / lead).collect();
+    let dscale = dhat.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    let mut rem_max = 0.0f64;
+    let mut ts = Vec::with_capacity(nq);
+    for q in quads {
+        let (t, rem) = poly::div_quadratic(&dhat, q.p / rho, q.r / (rho * rho));
+        rem_max = rem_max.max(rem[0].abs().max(rem[1].abs()) / dscale);
+        ts.push(t);
+    }
+    let n = 2 * nq;
+    if n != 14 {
+        return Err(Linear7Error::Singular {
+            stage: "residues (13): expected 7 quadratic factors",
+        });
+    }
+    let mut t = vec![0.0; n * n];
+    for m in 0..n {
+        for (r, tr) in ts.iter().enumerate() {
+            t[m * n + 2 * r] = if m >= 1 && m - 1 < tr.len() {
+                tr[m - 1]
+            } else {
+                0.0
+            };
+            t[m * n + 2 * r + 1] = if m < tr.len() { tr[m] } else { 0.0 };
+        }
+    }
+    let norm1 = |a: &[f64]| -> f64 {
+        (0..n)
+            .map(|j| (0..n).map(|i| a[i * n + j].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let lu = Lu::new(t.clone(), n);
+    if lu.pivot_ratio == 0.0 {
+        return Err(Linear7Error::Singular {
+            stage: "residues (13)",
+        });
+    }
+    let condition = norm1(&t) * norm1(&lu.inverse());
+    let mut kv = vec![0.0; N * N * nq];
+    let mut lv = vec![0.0; N * N * nq];
+    let mut rhs = vec![0.0; n];
+    for ji in 0..N * N {
+        for (m, v) in rhs.iter_mut().enumerate() {
+            *v = dets.adj[ji][m] / lead;
+        }
+        lu.solve(&mut rhs);
+        for r in 0..nq {
+            kv[ji * nq + r] = rhs[2 * r] / rho;
+            lv[ji * nq + r] = rhs[2 * r + 1];
+        }
+    }
+    Ok(Residues {
+        k: kv,
+        l: lv,
+        nq,
+        division_remainder: rem_max,
+        condition,
+    })
+}
+
+/// The analytic solution of (13): (12) evaluated at the roots (see the module docs).
+#[must_use]
+pub fn analytic_route(smat: &SMatrix, rho: f64, lead: f64, quads: &[Quadratic]) -> Residues {
+    let nq = quads.len();
+    let mut kv = vec![0.0; N * N * nq];
+    let mut lv = vec![0.0; N * N * nq];
+    for (r, q) in quads.iter().enumerate() {
+        let n_roots = if q.overdamped() { 2 } else { 1 };
+        let mut res = [vec![C::new(0.0, 0.0); N * N], vec![C::new(0.0, 0.0); N * N]];
+        for root in 0..n_roots {
+            let (sa, sb) = (q.roots[root], q.roots[1 - root]);
+            let adj = adjugate_minors(&smat.eval_scaled(sa / rho, rho));
+            // adj S(s) = ρ¹² adj S̃(σ); D'(s_a) = A_14 (s_a − s_b) ∏_{k≠r} q_k(s_a).
+            let mut dprime = C::new(lead, 0.0) * (sa - sb);
+            for (k, qk) in quads.iter().enumerate() {
+                if k != r {
+                    dprime *= sa * sa + qk.p * sa + qk.r;
+                }
+            }
+            let f = rho.powi(12);
+            for ji in 0..N * N {
+                res[root][ji] = adj[ji] * f / dprime;
+            }
+        }
+        let (a, b) = (q.roots[0], q.roots[1]);
+        for ji in 0..N * N {
+            let (ra, rb) = if q.overdamped() {
+                (res[0][ji], res[1][ji])
+            } else {
+                (res[0][ji], res[0][ji].conj())
+            };
+            kv[ji * nq + r] = (ra + rb).re;
+            lv[ji * nq + r] = (-(ra * b + rb * a)).re;
+        }
+    }
+    Residues {
+        k: kv,
+        l: lv,
+        nq,
+        division_remainder: 0.0,
+        condition: f64::NAN,
+    }
+}
+
+/// The modal route from the state-matrix eigenvectors. `index[k]` = (quadratic, root)
+/// of eigenpair k, as returned by [`crate::roots::quadratic_factors`].
+#[must_use]
+pub fn modal_route(
+    mats: &Matrices,
+    quads: &[Quadratic],
+    vecs: &[Vec<C>],
+    index: &[(usize, usize)],
+) -> Residues {
+    let nq = quads.len();
+    // Residue matrices of (S⁻¹) at every root, [quad][root][j*7+i].
+    let mut res = vec![[vec![C::new(0.0, 0.0); N * N], vec![C::new(0.0, 0.0); N * N]]; nq];
+    for (k, &(q, root)) in index.iter().enumerate() {
+        let lam = quads[q].roots[root];
+        let mut v: Vec<C> = vecs[k][..N].to_vec();
+        // For a complex pair the eigensolver may give λ̄'s vector for the polished λ's
+        // partner; choose v or v̄ so that P(λ)v is smallest.
+        let resid = |v: &[C]| -> f64 {
+            (0..N)
+                .map(|i| {
+                    (0..N)
+                        .map(|j| {
+                            (mats.m[i][j] * lam * lam + mats.b[i][j] * lam + mats.k[i][j]) * v[j]
+                        })
+                        .sum::<C>()
+                        .norm()
+                })
+                .sum()
+        };
+        let vc: Vec<C> = v.iter().map(|x| x.conj()).collect();
+        if resid(&vc) < resid(&v) {
+            v = vc;
+        }
+        let mut den = C::new(0.0, 0.0);
+        for i in 0..N {
+            for j in 0..N {
+                den += v[i] * (2.0 * lam * mats.m[i][j] + mats.b[i][j]) * v[j];
+            }
+        }
+        for j in 0..N {
+            for i in 0..N {
+                res[q][root][j * N + i] = v[j] * v[i] / den * mats.m[i][i];
+            }
+        }
+    }
+    let mut kv = vec![0.0; N * N * nq];
+    let mut lv = vec![0.0; N * N * nq];
+    for (r, q) in quads.iter().enumerate() {
+        let (a, b) = (q.roots[0], q.roots[1]);
+        for ji in 0..N * N {
+            let (ra, rb) = if q.overdamped() {
+                (res[r][0][ji], res[r][1][ji])
+            } else {
+                // Use the upper root's residue and its conjugate: exactly real K, L.
+                (res[r][0][ji], res[r][0][ji].conj())
+            };
+            kv[ji * nq + r] = (ra + rb).re;
+            lv[ji * nq + r] = (-(ra * b + rb * a)).re;
+        }
+    }
+    Residues {
+        k: kv,
+        l: lv,
+        nq,
+        division_remainder: 0.0,
+        condition: f64::NAN,
+    }
+}
+
+/// Largest difference between two residue sets, per (j, i) relative to
+/// `√(max_r |Res P⁻¹_jj| · max_r |Res P⁻¹_ii|)` (the Cauchy–Schwarz bound of a rank-one
+/// symmetric residue), in terms of the residues of P⁻¹ = S⁻¹ diag(M)⁻¹.
+#[must_use]
+pub fn difference(a: &Residues, b: &Residues, quads: &[Quadratic], mats: &Matrices) -> f64 {
+    let nq = quads.len();
+    let res = |x: &Residues, j: usize, i: usize, r: usize, root: usize| -> C {
+        x.residue(quads, j, i, r, root) / mats.m[i][i]
+    };
+    let diag: Vec<f64> = (0..N)
+        .map(|j| {
+            (0..nq)
+                .flat_map(|r| [0, 1].map(|root| res(a, j, j, r, root).norm()))
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let mut worst = 0.0f64;
+    for j in 0..N {
+        for i in 0..N {
+            let scale = (diag[j] * diag[i]).sqrt();
+            for r in 0..nq {
+                for root in 0..2 {
+                    let d = (res(a, j, i, r, root) - res(b, j, i, r, root)).norm();
+                    worst = worst.max(d / scale);
+                }
+            }
+        }
+    }
+    worst
+}
