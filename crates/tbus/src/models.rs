@@ -181,9 +181,135 @@ pub fn nonlinear_modes(data: &trolleybus::VehicleData) -> Result<Vec<ModeRow>> {
         .collect())
 }
 
-/// A generic `mbs` model file over the scenario: its named outputs as columns.
-pub fn mbs_file_history(_path: &Path, _sc: &Scenario) -> Result<History> {
-    Err(CliError::NotAvailable(
-        "generic `mbs` model files (`mbs` has no model-file API in this build)".into(),
-    ))
+/// A generic `mbs` model file (TOML or JSON, `mbs::ModelSpec` schema) over the
+/// scenario, from its initial state. Columns: every joint coordinate (`q.<name>`,
+/// m or rad) and every element output channel (`<channel>.deflection` m or rad,
+/// `<channel>.force` N or N·m). A model with tyres is driven over `--track`: each
+/// tyre's `road_tyre` sits at its wheel marker's initial x (offset behind the
+/// foremost tyre) and y; a model without tyres runs on a flat road.
+pub fn mbs_file_history(path: &Path, sc: &Scenario) -> Result<History> {
+    let ctx = path.display().to_string();
+    let text = crate::output::read_text(path)?;
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let model = if is_json {
+        mbs::Model::from_json_str(&text)
+    } else {
+        mbs::Model::from_toml_str(&text)
+    }
+    .map_err(CliError::model(&ctx))?;
+    let y0 = model.initial_state();
+    let times = sc.times();
+    let mut flat = mbs::System::flat(model.clone());
+    let mut tyres: Vec<(String, [f64; 3])> = Vec::new();
+    for e in &model.spec().elements {
+        if let mbs::ElementSpec::Tyre {
+            wheel, road_tyre, ..
+        } = e
+        {
+            let p = flat
+                .marker_position(&wheel.body, wheel.marker.as_deref(), &y0)
+                .map_err(CliError::model(&ctx))?;
+            if !tyres.iter().any(|(n, _)| n == road_tyre) {
+                tyres.push((road_tyre.clone(), p));
+            }
+        }
+    }
+    let opts = mbs::ode::Options::default();
+    let run = if tyres.is_empty() {
+        flat.simulate(0.0, &y0, &times, &opts)
+    } else {
+        let x_front = tyres
+            .iter()
+            .map(|t| t.1[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let road_tyres = tyres
+            .iter()
+            .map(|(n, p)| road::Tyre {
+                name: n.clone(),
+                offset: x_front - p[0],
+                y: p[1],
+            })
+            .collect();
+        let passage = sc.passage(road_tyres)?;
+        mbs::System::new(model.clone(), passage)
+            .map_err(CliError::model(&ctx))?
+            .simulate(0.0, &y0, &times, &opts)
+    }
+    .map_err(CliError::model(format!("{ctx}: simulation")))?;
+    let mut names: Vec<String> = model
+        .coordinate_names()
+        .iter()
+        .map(|n| format!("q.{n}"))
+        .collect();
+    for c in model.channel_names() {
+        names.push(format!("{c}.deflection"));
+        names.push(format!("{c}.force"));
+    }
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut h = History::new(&refs);
+    let nq = model.dof();
+    let mut row = Vec::with_capacity(names.len());
+    for (k, t) in run.t.iter().enumerate() {
+        row.clear();
+        row.extend_from_slice(&run.y[k][..nq]);
+        for ch in &run.outputs[k] {
+            row.push(ch.deflection);
+            row.push(ch.force);
+        }
+        h.push(*t, &row);
+    }
+    Ok(h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_generic_mbs_file_runs_and_settles_at_its_static_sag() {
+        // mbs's quarter car written as a model file: released from its unloaded
+        // design position on a flat road, the sprung mass settles at the static sag
+        // m_s g / k_s + (m_s + m_u) g / k_t = 0.1635 + 0.0226 m.
+        let p = mbs::samples::QuarterCar::heavy();
+        let model = mbs::samples::quarter_car(&p).unwrap();
+        // Start 1 mm down so that the tyre is in contact at t = 0 (released exactly
+        // at zero deflection, this build of mbs starts the tyre lifted off and misses
+        // the touchdown: reported to the mbs engineer).
+        let mut spec = model.spec().clone();
+        for j in &mut spec.joints {
+            if j.name == "body" {
+                j.q0 = vec![-1e-3];
+            }
+        }
+        let json = serde_json::to_string(&spec).unwrap();
+        let dir = std::env::temp_dir().join(format!("tbus-mbs-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("quarter.json");
+        std::fs::write(&path, json).unwrap();
+        let sc = Scenario {
+            track: road::Track {
+                name: "flat".into(),
+                obstacles: vec![],
+            },
+            track_source: "flat".into(),
+            speed: 10.0,
+            speed_kmh: 36.0,
+            sample_rate: 100.0,
+            t_end: 4.0,
+        };
+        let h = mbs_file_history(&path, &sc).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(h.len(), 401);
+        assert_eq!(h.names.len(), model.dof() + 2 * model.channel_names().len());
+        assert!(h.columns.iter().all(|c| c.iter().all(|x| x.is_finite())));
+        let z = h.columns[0][400];
+
+        let g = 9.81;
+        let sag = p.m_s * g / p.k_s + (p.m_s + p.m_u) * g / p.k_t;
+        // ζ ≈ 0.26 on the 1.2 Hz body mode: after 4 s the transient is e^{-7.8} of
+        // the 0.19 m initial offset, below 1e-4 m; 5e-4 m leaves margin for the tyre mode.
+        assert!((z + sag).abs() < 5e-4, "z(4 s) = {z}, want {}", -sag);
+    }
 }

@@ -556,7 +556,7 @@ pub fn markdown(r: &Report) -> String {
             );
         }
     }
-    s += "\n| coordinate | max |Δ| | RMS Δ | RMS Δ / RMS lin | correlation | shift (s) | extreme ratio |\n|---|---|---|---|---|---|---|\n";
+    s += "\n| coordinate | max abs Δ | RMS Δ | RMS Δ / RMS lin | correlation | shift (s) | extreme ratio |\n|---|---|---|---|---|---|---|\n";
     for c in STUDY_COLUMNS {
         let Some(p) = r.metrics.get(c) else { continue };
         s += &format!(
@@ -578,7 +578,7 @@ pub fn markdown(r: &Report) -> String {
             c.criterion,
             c.numbers
                 .iter()
-                .map(|(k, v)| format!("{k} = {v:.4}"))
+                .map(|(k, v)| format!("{k} = {v:.5e}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
