@@ -243,3 +243,39 @@ fn test_track_response_matches_direct_integration() {
     }
     assert_eq!(resp.unconverged, 0);
 }
+
+#[test]
+fn overdamped_modes_use_hyperbolic_kernels_correctly() {
+    // Dampers ×10: several modes become overdamped (pairs of real roots), which the
+    // paper's form (Ω_k real) does not cover.
+    let mut p = samples::reference();
+    for d in p.front_dampers.iter_mut().chain(p.rear_dampers.iter_mut()) {
+        d.b *= 10.0;
+    }
+    let model = Model::new(&p).unwrap();
+    let over = model.modes().iter().filter(|m| m.overdamped).count();
+    assert!(over >= 1, "expected overdamped modes: {:?}", model.modes());
+    assert!(
+        model.diagnostics.routes_difference < 1e-9,
+        "{:?}",
+        model.diagnostics
+    );
+    let passage = road::Passage::new(
+        road::Track::skoda_vyzkum(),
+        road::Motion::constant(40.0 / 3.6).unwrap(),
+        model.tyres(),
+    )
+    .unwrap();
+    let times: Vec<f64> = (0..=3000).map(|n| n as f64 * 1e-3).collect();
+    let resp = model.response(&passage, &times).unwrap();
+    // Stiffer damping raises |λ|max (≈ 300 /s here): RK4 step 2.5e-6 s keeps h·|λ| < 1e-3.
+    let reference = integrate(&p, &passage, &times, 2.5e-6);
+    for j in 0..N {
+        let pk = peak(&reference.q, j);
+        let err = (0..times.len())
+            .map(|n| (resp.q[n][j] - reference.q[n][j]).abs())
+            .fold(0.0, f64::max);
+        println!("overdamped, coordinate {j}: {:.2e} of peak", err / pk);
+        assert!(err <= 1e-8 * pk, "q[{j}]: {err:e} vs peak {pk:e}");
+    }
+}
