@@ -1,5 +1,48 @@
-//! Benchmarks (see the crate README for the figures they back).
+//! Benchmarks (see the crate README for the figures they back): the 9 s
+//! ŠKODA VÝZKUM test-track run at 40 km/h, nonlinear vehicle with Dormand–Prince
+//! (the target case) and with ESDIRK, and the linear variant as the
+//! baseline of the same run.
+
+use mbs::ode::{Method, Options};
+use trolleybus::{Trolleybus, Variant, VehicleData};
 
 fn main() {
     divan::main();
+}
+
+fn setup(variant: Variant) -> (Trolleybus, road::Passage, Vec<f64>) {
+    let data = VehicleData::skoda_21tr().expect("reference data");
+    let tb = Trolleybus::build(&data, variant).expect("build");
+    let motion = road::Motion::constant(40.0 / 3.6).expect("speed");
+    let passage =
+        road::Passage::new(road::Track::skoda_vyzkum(), motion, tb.road_tyres()).expect("passage");
+    let times: Vec<f64> = (0..=900).map(|k| f64::from(k) * 0.01).collect();
+    (tb, passage, times)
+}
+
+fn run(variant: Variant, method: Method, bencher: divan::Bencher) {
+    let (tb, passage, times) = setup(variant);
+    let opts = Options {
+        method,
+        rtol: 1e-6,
+        ..Options::default()
+    };
+    let h = tb.simulate_with(&passage, &times, &opts).expect("simulate");
+    eprintln!("{variant} {method:?}: {:?}", h.stats);
+    bencher.bench_local(|| tb.simulate_with(&passage, &times, &opts).expect("simulate"));
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn nonlinear_dopri5(bencher: divan::Bencher) {
+    run(Variant::Nonlinear, Method::Dopri5, bencher);
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn nonlinear_esdirk(bencher: divan::Bencher) {
+    run(Variant::Nonlinear, Method::Esdirk, bencher);
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn linear_dopri5_baseline(bencher: divan::Bencher) {
+    run(Variant::Linear, Method::Dopri5, bencher);
 }
