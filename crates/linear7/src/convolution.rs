@@ -138,14 +138,25 @@ pub struct Response {
     pub qd: Vec<[f64; N]>,
     /// q̈ (rad/s², m/s²); empty if not requested.
     pub qdd: Vec<[f64; N]>,
-    /// Road height h under each tyre (m), `h[n * tyres + w]`.
-    pub h: Vec<f64>,
-    /// Its rate ḣ (m/s), same layout.
-    pub hd: Vec<f64>,
-    /// Number of tyres (stride of `h`, `hd`).
-    pub tyres: usize,
+    /// Per tyre, (sample index, h (m), ḣ (m/s)) at the samples where the tyre is on a
+    /// non-flat road (elsewhere h = ḣ = 0); sorted by sample index. See [`Response::road`].
+    pub excitation: Vec<Vec<(usize, f64, f64)>>,
     /// Number of quadrature pieces that hit the bisection depth limit (0 = all converged).
     pub unconverged: usize,
+}
+
+impl Response {
+    /// Road height h (m) and rate ḣ (m/s) under tyre `w` at sample `n` (0 if out of range).
+    #[must_use]
+    pub fn road(&self, w: usize, n: usize) -> (f64, f64) {
+        let Some(v) = self.excitation.get(w) else {
+            return (0.0, 0.0);
+        };
+        match v.binary_search_by(|e| e.0.cmp(&n)) {
+            Ok(k) => (v[k].1, v[k].2),
+            Err(_) => (0.0, 0.0),
+        }
+    }
 }
 
 /// Bisection depth limit of the adaptive quadrature.
@@ -379,9 +390,7 @@ pub fn response(
         q: Vec::with_capacity(ns),
         qd: Vec::with_capacity(if derivatives { ns } else { 0 }),
         qdd: Vec::with_capacity(if derivatives { ns } else { 0 }),
-        h: vec![0.0; ns * nw],
-        hd: vec![0.0; ns * nw],
-        tyres: nw,
+        excitation: vec![Vec::new(); nw],
         unconverged: 0,
     };
     let mut eta = vec![C::new(0.0, 0.0); nc];
@@ -391,6 +400,8 @@ pub fn response(
     let mut tmp = vec![C::new(0.0, 0.0); nc];
     let mut decay_dt = f64::NAN;
     let mut decay = vec![C::new(1.0, 0.0); nc];
+    let mut jitter = f64::NAN;
+    let mut jittered = vec![C::new(1.0, 0.0); nc];
     let mut cursor = vec![0usize; nw];
     let mut t_prev = 0.0;
     for (n, &t) in times.iter().enumerate() {
@@ -398,14 +409,22 @@ pub fn response(
         if dt > 0.0 {
             if !close(dt, decay_dt) {
                 decay_dt = dt;
+                jitter = f64::NAN;
                 for c in 0..nc {
                     decay[c] = (kernel.lambda[c] * dt).exp();
                 }
             }
             let delta = dt - decay_dt;
             if delta != 0.0 {
+                // Grid jitter takes few distinct values: cache the corrected factors.
+                if delta != jitter {
+                    jitter = delta;
+                    for c in 0..nc {
+                        jittered[c] = decay[c] * exp_small(kernel.lambda[c] * delta);
+                    }
+                }
                 for c in 0..nc {
-                    eta[c] *= decay[c] * exp_small(kernel.lambda[c] * delta);
+                    eta[c] *= jittered[c];
                 }
             } else {
                 for c in 0..nc {
@@ -448,8 +467,7 @@ pub fn response(
             let k = cursor[w];
             if k < pcs[w].len() && pcs[w][k].0 <= t && t <= pcs[w][k].1 {
                 let e = passage.excitation(w, t);
-                resp.h[n * nw + w] = e.h;
-                resp.hd[n * nw + w] = e.hd;
+                resp.excitation[w].push((n, e.h, e.hd));
                 if derivatives {
                     for c in 0..nc {
                         u[c] += kernel.beta[w][c] * e.h;

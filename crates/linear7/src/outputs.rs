@@ -58,7 +58,6 @@ pub fn time_history(
     resp: &Response,
     output: Output,
 ) -> Result<Vec<f64>, Linear7Error> {
-    let nw = resp.tyres;
     match output {
         Output::Coordinate(j) => {
             if j >= N {
@@ -80,7 +79,7 @@ pub fn time_history(
                 .q
                 .iter()
                 .enumerate()
-                .map(|(n, q)| dot(&el.c, q) - el.tyre.map_or(0.0, |w| resp.h[n * nw + w]))
+                .map(|(n, q)| dot(&el.c, q) - el.tyre.map_or(0.0, |w| resp.road(w, n).0))
                 .collect())
         }
         Output::Force(e) => {
@@ -92,9 +91,10 @@ pub fn time_history(
             }
             Ok((0..resp.q.len())
                 .map(|n| {
-                    let d = dot(&el.c, &resp.q[n]) - el.tyre.map_or(0.0, |w| resp.h[n * nw + w]);
+                    let road = el.tyre.map_or((0.0, 0.0), |w| resp.road(w, n));
+                    let d = dot(&el.c, &resp.q[n]) - road.0;
                     let dd = if el.b != 0.0 {
-                        dot(&el.c, &resp.qd[n]) - el.tyre.map_or(0.0, |w| resp.hd[n * nw + w])
+                        dot(&el.c, &resp.qd[n]) - road.1
                     } else {
                         0.0
                     };
