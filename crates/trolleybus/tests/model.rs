@@ -166,3 +166,47 @@ fn derived_linear7_params_validate() {
     let names: Vec<&str> = p.all_tyres().map(|t| t.name.as_str()).collect();
     assert_eq!(names, ["1", "2", "31", "32", "41", "42"]);
 }
+
+/// Rounded figures of the reference vehicle (derived 7-DOF set, equilibrium,
+/// body modes), so that a change to the data or the assembly shows up in review.
+#[test]
+fn reference_figures_snapshot() {
+    let d = data();
+    let der = seven::derive(&d).expect("derive");
+    let p = &der.params;
+    let lin = Trolleybus::build(&d, Variant::Linear).expect("linear");
+    let eq = lin.equilibrium();
+    let r = |x: f64, digits: i32| {
+        let s = 10f64.powi(digits);
+        (x * s).round() / s
+    };
+    let mut m = std::collections::BTreeMap::new();
+    m.insert("7dof.m", r(p.m, 1));
+    m.insert("7dof.m1", r(p.m1, 1));
+    m.insert("7dof.m2", r(p.m2, 1));
+    m.insert("7dof.m3", r(p.m3, 1));
+    m.insert("7dof.ix", r(p.ix, 0));
+    m.insert("7dof.iy", r(p.iy, 0));
+    m.insert("7dof.i3x", r(p.i3x, 0));
+    m.insert("7dof.dxy", r(p.dxy, 0));
+    m.insert("7dof.cog_x", r(p.cog[0], 4));
+    m.insert("7dof.cog_y", r(p.cog[1], 4));
+    m.insert("47dof.front_axle_load_kg", r(eq.front_axle_load, 1));
+    m.insert("47dof.rear_axle_load_kg", r(eq.rear_axle_load, 1));
+    let (f7, _) = seven::modes_7(p).expect("modes");
+    for (i, f) in f7.iter().enumerate() {
+        m.insert(
+            [
+                "7dof.mode0_hz",
+                "7dof.mode1_hz",
+                "7dof.mode2_hz",
+                "7dof.mode3_hz",
+                "7dof.mode4_hz",
+                "7dof.mode5_hz",
+                "7dof.mode6_hz",
+            ][i],
+            r(*f, 3),
+        );
+    }
+    insta::assert_yaml_snapshot!(m);
+}
