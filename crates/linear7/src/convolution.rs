@@ -49,8 +49,9 @@ pub struct Kernel {
     pub beta: Vec<Vec<C>>,
     /// Largest ‖R_c − φ_c ψ_cᵀ‖ / ‖R_c‖ (max-norms): how rank-one the residues are.
     pub rank1_residual: f64,
-    /// Output map: `out[c] = (w Re φ_c, −w Im φ_c)` so that q = Σ_c re·Re η + im·Im η.
-    out: Vec<([f64; N], [f64; N])>,
+    /// Output map, rows of 8 (7 coordinates + padding, so the inner loop vectorises):
+    /// row 2c = w Re φ_c, row 2c+1 = −w Im φ_c, so that q = Σ_c row₂c·Re η + row₂c₊₁·Im η.
+    out: Vec<[f64; 8]>,
 }
 
 impl Kernel {
@@ -99,11 +100,17 @@ impl Kernel {
                     .collect()
             })
             .collect();
-        let out = phi
-            .iter()
-            .zip(&weight)
-            .map(|(f, &w)| (f.map(|v| w * v.re), f.map(|v| -w * v.im)))
-            .collect();
+        let mut out = Vec::with_capacity(2 * phi.len());
+        for (f, &w) in phi.iter().zip(&weight) {
+            let mut re = [0.0; 8];
+            let mut im = [0.0; 8];
+            for j in 0..N {
+                re[j] = w * f[j].re;
+                im[j] = -w * f[j].im;
+            }
+            out.push(re);
+            out.push(im);
+        }
         Kernel {
             lambda,
             weight,
@@ -117,13 +124,14 @@ impl Kernel {
     /// q (or q̇, q̈ for the corresponding state) from channel states.
     #[inline]
     fn output(&self, eta: &[C], q: &mut [f64; N]) {
-        *q = [0.0; N];
-        for (c, e) in eta.iter().enumerate() {
-            let (re, im) = &self.out[c];
-            for j in 0..N {
-                q[j] += re[j] * e.re + im[j] * e.im;
+        let mut acc = [0.0; 8];
+        for (e, rows) in eta.iter().zip(self.out.chunks_exact(2)) {
+            let (re, im) = (&rows[0], &rows[1]);
+            for j in 0..8 {
+                acc[j] += re[j] * e.re + im[j] * e.im;
             }
         }
+        q.copy_from_slice(&acc[..N]);
     }
 }
 
@@ -461,8 +469,10 @@ pub fn response(
         let mut q = [0.0; N];
         kernel.output(&eta, &mut q);
         resp.q.push(q);
-        u.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
-        v.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
+        if derivatives {
+            u.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
+            v.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
+        }
         for w in 0..nw {
             let k = cursor[w];
             if k < pcs[w].len() && pcs[w][k].0 <= t && t <= pcs[w][k].1 {
