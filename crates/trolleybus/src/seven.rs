@@ -10,6 +10,14 @@
 //! 3. Take the tangent stiffness of every spring and tyre at its equilibrium
 //!    deflection, and the sheet's linear damper rule.
 //!
+//! Levers: an element on a front half axle that slides on a prismatic guide
+//! fixed in the car body (the 29-body topology) deflects by the slide
+//! `z1 − (z + y_w φ − x_w θ)`, (x_w, y_w) = wheel centre, where z1 is measured;
+//! so in the 7-DOF set such springs and dampers act at the wheel centre's x, y,
+//! not at their own attachment points (the sheet's hand lumping puts the front
+//! springs at y = ±0.78; the tree makes them act at ±0.9765). Rear-axle elements
+//! act at their own positions.
+//!
 //! Kinematics: a point (x, y) of the sprung mass relative to its CoG rises by
 //! `z + y φ − x θ`; a point of the rear axle at lateral position y (relative to
 //! the sprung CoG, as in `linear7`) by `z3 + y φ3`; a front half axle moves by
@@ -25,6 +33,8 @@ use crate::elements::{AirSpringLaw, DamperLaw, TyreLaw};
 use crate::error::TrolleybusError;
 use crate::lumping::{Lumping, lump};
 use crate::topology::topology;
+
+const LUMP_ROOTS_SPRUNG: &str = crate::topology::LUMP_ROOTS[0];
 
 /// Number of coordinates of the 7-DOF model.
 pub const N7: usize = 7;
@@ -292,14 +302,44 @@ pub fn derive(data: &VehicleData) -> Result<Derivation, TrolleybusError> {
     let g = data.gravity;
     let s = &lumping.groups[0];
     let (xc, yc) = (s.cog.x, s.cog.y);
+    // Lever of an element between the sprung body and a front half axle. The
+    // half axle slides on a prismatic guide fixed in the car body, so it rolls
+    // and pitches with the body and the element's deflection is its slide
+    // s = z1 − (z + y_w φ − x_w θ), with (x_w, y_w) the point where z1 is
+    // measured (the wheel centre): the element acts with that lever, whatever
+    // its own position. Elements on the rear axle (a free body) act at their
+    // own position.
+    let guided_lever = |corner: Corner| -> Option<(f64, f64)> {
+        let root = match corner {
+            Corner::FrontLeft => crate::topology::LUMP_ROOTS[1],
+            Corner::FrontRight => crate::topology::LUMP_ROOTS[2],
+            Corner::Rear => return None,
+        };
+        let j = topo.joint_of(root)?;
+        if j.kind != crate::topology::JointKind::Pri3
+            || j.parent.as_deref() != Some(LUMP_ROOTS_SPRUNG)
+        {
+            return None;
+        }
+        data.tyres.iter().find_map(|t| {
+            let same = corner_of(&lumping, &t.wheel, "").ok() == Some(corner);
+            let c = data.bodies.get(&t.wheel)?.centre_of_mass();
+            same.then_some((c.x - xc, c.y - yc))
+        })
+    };
+    let lever = |corner: Corner, upper: [f64; 3]| {
+        guided_lever(corner).unwrap_or((upper[0] - xc, upper[1] - yc))
+    };
     let mut springs = Vec::new();
     for e in &data.air_springs {
         let item = format!("air_springs[{}]", e.name);
+        let corner = corner_of(&lumping, &e.lower_body, &item)?;
+        let (x, y) = lever(corner, e.upper);
         springs.push(SpringIn {
             name: e.name.clone(),
-            corner: corner_of(&lumping, &e.lower_body, &item)?,
-            x: e.upper[0] - xc,
-            y: e.upper[1] - yc,
+            corner,
+            x,
+            y,
             y_lower: e.lower[1] - yc,
             law: AirSpringLaw::new(data.table(&item, &e.table)?, &data.air_spring_stops),
         });
@@ -407,11 +447,13 @@ pub fn derive(data: &VehicleData) -> Result<Derivation, TrolleybusError> {
     let mut p_dampers = Vec::new();
     for e in &data.dampers {
         let item = format!("dampers[{}]", e.name);
+        let corner = corner_of(&lumping, &e.lower_body, &item)?;
+        let (x, y) = lever(corner, e.upper);
         p_dampers.push(Element7 {
             name: e.name.clone(),
-            corner: corner_of(&lumping, &e.lower_body, &item)?,
-            x: e.upper[0] - xc,
-            y: e.upper[1] - yc,
+            corner,
+            x,
+            y,
             y_lower: e.lower[1] - yc,
             coefficient: DamperLaw::new(data.table(&item, &e.table)?).linear_coefficient(),
             damping: 0.0,

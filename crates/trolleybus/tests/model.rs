@@ -97,7 +97,7 @@ fn linear_variant_keeps_the_nonlinear_equilibrium() {
 }
 
 #[test]
-fn body_modes_match_the_7dof_model_bounce_and_pitch_to_5_percent_roll_to_10() {
+fn three_lowest_body_modes_match_the_7dof_model_within_5_percent() {
     let d = data();
     let lin = Trolleybus::build(&d, Variant::Linear).expect("linear");
     let modes = lin.modes().expect("modes");
@@ -138,15 +138,10 @@ fn body_modes_match_the_7dof_model_bounce_and_pitch_to_5_percent_roll_to_10() {
         }
     }
     eprintln!("body modes (Hz) [bounce, pitch, roll]: 47-DOF {mbs_body:?}, 7-DOF {seven_body:?}");
-    // The bound is 5 %. Bounce and pitch meet it. Roll does NOT: the
-    // 47-DOF roll mode is ≈ 9 % above the 7-DOF one (0.66 vs 0.61 Hz with the
-    // reference data). The 7-DOF roll stiffness is only the springs in series
-    // with the tyres; the tree adds roll coupling through its lateral location
-    // of the axles (front half axles guided by the body, rear axle by the Panhard
-    // rod at 0.75 m and the radius rods), which the lumped model cannot
-    // represent. Until that is reconciled the roll bound here is 10 %, and the
-    // gap is reported, not hidden.
-    let bounds = [0.05, 0.05, 0.10];
+    // The bound: 5 %. The models differ by the rods, bushings, mounts
+    // and seat, which the lumping makes rigid, and by the lateral motion the
+    // tree's unsprung bodies make when the body rolls (≈ 15 % more roll inertia).
+    let bounds = [0.05, 0.05, 0.05];
     for k in 0..3 {
         assert!(
             (mbs_body[k] - seven_body[k]).abs() < bounds[k] * seven_body[k],
