@@ -205,3 +205,61 @@ fn reference_figures_snapshot() {
     }
     insta::assert_yaml_snapshot!(m);
 }
+
+#[test]
+fn every_variant_builds_and_linearises_only_its_element_class() {
+    use mbs::{ElementSpec, Law};
+    let d = data();
+    let nl = nonlinear();
+    for v in Variant::ALL {
+        let tb = Trolleybus::build(&d, v).expect("build");
+        let lin = v.linearity();
+        let spec = tb.model().spec();
+        let stops = spec
+            .elements
+            .iter()
+            .filter(|e| matches!(e, ElementSpec::Stop { .. }))
+            .count();
+        assert_eq!(stops, if lin.air_springs { 0 } else { 12 }, "{v}: stops");
+        for e in &spec.elements {
+            match e {
+                ElementSpec::Tyre {
+                    lift_off,
+                    stiffness,
+                    ..
+                } => {
+                    assert_eq!(*lift_off, !lin.bilateral_tyres, "{v}: lift-off");
+                    assert_eq!(
+                        matches!(stiffness, Law::Linear { .. }),
+                        lin.tyre_stiffness,
+                        "{v}: tyre law"
+                    );
+                }
+                ElementSpec::JointSpringDamper { name, damper, .. }
+                    if name.starts_with("damper.") =>
+                {
+                    assert_eq!(
+                        matches!(damper, Law::Linear { .. }),
+                        lin.dampers,
+                        "{v}: {name}"
+                    );
+                }
+                ElementSpec::SpringDamper { name, spring, .. }
+                    if name.starts_with("air_spring.") =>
+                {
+                    assert_eq!(
+                        matches!(spring, Law::Linear { .. }),
+                        lin.air_springs,
+                        "{v}: {name}"
+                    );
+                }
+                _ => {}
+            }
+        }
+        // Same static equilibrium for every variant (tangent laws through the
+        // equilibrium forces); 1e-6 relative as in the linear-variant test.
+        for ((n, _, f), (_, _, fv)) in nl.equilibrium().tyres.iter().zip(&tb.equilibrium().tyres) {
+            assert!((f - fv).abs() < 1e-6 * f, "{v}: tyre {n}");
+        }
+    }
+}

@@ -18,7 +18,7 @@ fn first_obstacle_is_felt_by_the_right_wheels_first_and_nothing_moves_before_it(
     let times: Vec<f64> = (0..=130).map(|k| f64::from(k) * 0.01).collect();
     let h = tb.simulate(&passage, &times).expect("simulate");
     let col = |n: &str| h.column(n).expect(n).to_vec();
-    let (z, z1, z2) = (col("z"), col("z1"), col("z2"));
+    let (z, z1, z2, acc) = (col("z"), col("z1"), col("z2"), col("seat_acc"));
     // Before the obstacle the vehicle sits at its static equilibrium: the
     // residual forces there are ≤ 1e-11 W, so displacements stay below 1e-7 m.
     for k in 0..87 {
