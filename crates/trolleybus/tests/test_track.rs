@@ -27,7 +27,13 @@ fn first_obstacle_is_felt_by_the_right_wheels_first_and_nothing_moves_before_it(
             "t = {}",
             h.t[k]
         );
+        // At rest the seat's acceleration is the residual force over its mass,
+        // ≤ 1e-6 N / 110 kg, plus the O(h²) and rounding error of the second
+        // difference (≈ 2e-8 m/s²): 1e-5 m/s² is a safe bound.
+        assert!(acc[k].abs() < 1e-5, "seat_acc {} at t = {}", acc[k], h.t[k]);
     }
+    // The seat does feel the obstacle.
+    assert!(acc.iter().any(|a| a.abs() > 0.1));
     // The obstacle is under the right side only: the right half axle rises by a
     // good part of the 60 mm, the left one by far less.
     let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
