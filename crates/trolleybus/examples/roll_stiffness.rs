@@ -1,4 +1,5 @@
-//! Debug: condensed roll stiffness of the body in the 47-DOF and 7-DOF models.
+//! Condensed roll stiffness and roll inertia of the body in the 47-DOF model
+//! (with and without gravity) and in the derived 7-DOF model.
 use nalgebra::DMatrix;
 fn condensed(k: &DMatrix<f64>, i: usize) -> f64 {
     let inv = k.clone().try_inverse().unwrap();
