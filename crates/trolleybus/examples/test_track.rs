@@ -1,4 +1,5 @@
 //! Runs the ŠKODA VÝZKUM test track at 40 km/h for 9 s and prints extremes.
+//! Arguments: `[dopri5|esdirk] [atol]`.
 use std::time::Instant;
 fn main() -> Result<(), trolleybus::TrolleybusError> {
     let data = trolleybus::VehicleData::skoda_21tr()?;
