@@ -26,7 +26,7 @@
 //! Virtual work gives the generalised force `−F a` of a spring of force F and
 //! `+F a` of a tyre, where a maps q to the element's lower-end rise.
 
-use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
 use crate::data::VehicleData;
 use crate::elements::{AirSpringLaw, DamperLaw, TyreLaw};
@@ -581,16 +581,6 @@ pub fn to_linear7(p: &SevenDof, name: &str) -> linear7::Params {
             .map(tyre)
             .collect(),
     }
-}
-
-/// Converts a dense vector to a 7-array (helper for callers holding DVector).
-#[must_use]
-pub fn to_array7(v: &DVector<f64>) -> [f64; N7] {
-    let mut a = [0.0; N7];
-    for (i, x) in v.iter().take(N7).enumerate() {
-        a[i] = *x;
-    }
-    a
 }
 
 #[cfg(test)]
