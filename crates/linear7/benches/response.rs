@@ -5,6 +5,8 @@
 //! * `displacements`: q only, same grid.
 //! * `sweep_1000_speeds`: q over the same grid for 1 000 speeds 30–50 km/h, one core,
 //!   one model (each speed builds its own `road::Passage`).
+//! * `baseline_rk4_same_accuracy`: the in-run baseline, a fixed-step RK4 at the accuracy
+//!   the exact route reaches.
 
 use linear7::{Model, samples};
 use std::hint::black_box;
@@ -64,5 +66,59 @@ fn sweep_1000_speeds(b: divan::Bencher) {
             worst = r.q.iter().fold(worst, |w, q| w.max(q[2].abs()));
         }
         worst
+    });
+}
+
+/// Baseline in the same run: fixed-step RK4 of M q̈ + B q̇ + K q = f at h = 1e-5 s (the
+/// step the test suite needs for ≈ 1e-13 of peak, i.e. the same accuracy), landing on
+/// every 1 ms sample; breakpoints are not split here (a lower bound on its cost).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn baseline_rk4_same_accuracy(b: divan::Bencher) {
+    let model = Model::new(&samples::reference()).expect("valid");
+    let pass = passage(&model, 40.0 / 3.6);
+    let m = &model.matrices;
+    let lu = linear7::linalg::Lu::new(m.m.iter().flatten().copied().collect(), 7);
+    let mi = lu.inverse();
+    let nw = m.gk.len();
+    let accel = |t: f64, q: &[f64; 7], v: &[f64; 7]| -> [f64; 7] {
+        let mut r = [0.0; 7];
+        for w in 0..nw {
+            let e = pass.excitation(w, t);
+            for i in 0..7 {
+                r[i] += m.gk[w][i] * e.h + m.gb[w][i] * e.hd;
+            }
+        }
+        for i in 0..7 {
+            for j in 0..7 {
+                r[i] -= m.b[i][j] * v[j] + m.k[i][j] * q[j];
+            }
+        }
+        std::array::from_fn(|i| (0..7).map(|j| mi[i * 7 + j] * r[j]).sum())
+    };
+    b.bench(|| {
+        let (mut q, mut v) = ([0.0f64; 7], [0.0f64; 7]);
+        let h = 1e-5;
+        let mut out = Vec::with_capacity(9001);
+        for n in 0..9000 {
+            for s in 0..100 {
+                let t = n as f64 * 1e-3 + s as f64 * h;
+                let a1 = accel(t, &q, &v);
+                let q2: [f64; 7] = std::array::from_fn(|i| q[i] + 0.5 * h * v[i]);
+                let v2: [f64; 7] = std::array::from_fn(|i| v[i] + 0.5 * h * a1[i]);
+                let a2 = accel(t + 0.5 * h, &q2, &v2);
+                let q3: [f64; 7] = std::array::from_fn(|i| q[i] + 0.5 * h * v2[i]);
+                let v3: [f64; 7] = std::array::from_fn(|i| v[i] + 0.5 * h * a2[i]);
+                let a3 = accel(t + 0.5 * h, &q3, &v3);
+                let q4: [f64; 7] = std::array::from_fn(|i| q[i] + h * v3[i]);
+                let v4: [f64; 7] = std::array::from_fn(|i| v[i] + h * a3[i]);
+                let a4 = accel(t + h, &q4, &v4);
+                for i in 0..7 {
+                    q[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+                    v[i] += h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+                }
+            }
+            out.push(q);
+        }
+        out
     });
 }
