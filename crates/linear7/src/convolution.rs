@@ -264,7 +264,8 @@ impl Work<'_> {
                     k1 += e[q] * hk1[q];
                     g += e[q] * hg[q];
                 }
-                err = err.max((k - g).norm());
+                // |re| + |im| (≤ √2 × the modulus): as good a test and no hypot.
+                err = err.max((k - g).l1_norm());
                 // First-order correction of the kernel for the table's length offset δ:
                 // e^{λ(half+δ)(1−x)} = e^{λ half (1−x)}(1 + λδ(1−x) + O((λδ)²)).
                 let k = if delta != 0.0 {
