@@ -201,10 +201,11 @@ fn linear_and_excitation_on_a_custom_track() {
     let (h, rows) = parse_csv(&std::fs::read_to_string(d.join("l.csv")).unwrap());
     assert_eq!(h.join(","), "t,phi,theta,z,z1,z2,z3,phi3");
     assert_eq!(rows.len(), 401);
-    // at rest until the front axle reaches the bump at 5 m / (30/3.6 m/s) = 0.6 s
+    // at rest until the front axle reaches the bump (centred at 5 m, half length
+    // 0.4 m) at 4.6 m / (30/3.6 m/s) = 0.552 s
     assert!(
         rows.iter()
-            .filter(|r| r[0] < 0.59)
+            .filter(|r| r[0] < 0.55)
             .all(|r| r[1..].iter().all(|x| x.abs() < 1e-12))
     );
     assert!(
@@ -309,5 +310,62 @@ fn bad_input_gives_one_line_and_no_output() {
         assert!(err.contains(cause), "{args:?}: {err}");
         assert!(!d.join("o").exists(), "{args:?} left output");
     }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn sweep_writes_one_row_per_grid_point_and_model() {
+    let d = temp_dir("sweep");
+    let o = tbus(
+        &[
+            "sweep",
+            "--speeds",
+            "30,40",
+            "--param",
+            "tyre_models.front.damping=800,1200",
+            "--models",
+            "linear",
+            "--t-end",
+            "2",
+            "--sample-rate",
+            "200",
+            "--out",
+            "s.csv",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("index,speed_kmh,tyre_models.front.damping,model,z_max_abs"),
+        "{header}"
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 4, "2 speeds × 2 dampings × 1 model");
+    assert_eq!(files_in(&d), vec!["s.csv".to_string()], "no .partial left");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn modes_as_json_list_both_models() {
+    let d = temp_dir("modes");
+    let o = tbus(&["modes", "--json"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let lin = v["linear"].as_array().unwrap();
+    assert_eq!(lin.len(), 7, "seven modes of the 7-DOF model");
+    assert!(v["nonlinear"].as_array().unwrap().len() >= 7);
+    // ascending undamped frequencies, body modes around 1 Hz, axle hop near 10 Hz
+    let f: Vec<f64> = lin
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[1] >= w[0]));
+    assert!(
+        f[0] > 0.3 && f[2] < 2.0 && f[3] > 5.0 && f[6] < 20.0,
+        "{f:?}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }

@@ -124,7 +124,12 @@ pub fn nonlinear_history(
     variant: trolleybus::Variant,
     sc: &Scenario,
 ) -> Result<History> {
-    let tb = trolleybus_model(data, variant)?;
+    trolleybus_history(&trolleybus_model(data, variant)?, sc)
+}
+
+/// The response of an assembled 29-body model over the scenario.
+pub fn trolleybus_history(tb: &trolleybus::Trolleybus, sc: &Scenario) -> Result<History> {
+    let variant = tb.variant();
     let passage = sc.passage(tb.road_tyres())?;
     let times = sc.times();
     let h = tb
@@ -151,7 +156,11 @@ pub fn nonlinear_history(
 /// shape is named by the largest share of the mode's kinetic energy in the body's
 /// bounce, pitch and roll when that share is at least one half, else `unsprung`.
 pub fn nonlinear_modes(data: &trolleybus::VehicleData) -> Result<Vec<ModeRow>> {
-    let tb = trolleybus_model(data, trolleybus::Variant::Nonlinear)?;
+    trolleybus_modes(&trolleybus_model(data, trolleybus::Variant::Nonlinear)?)
+}
+
+/// The modes of an assembled 29-body model (see [`nonlinear_modes`]).
+pub fn trolleybus_modes(tb: &trolleybus::Trolleybus) -> Result<Vec<ModeRow>> {
     let modes = tb.modes().map_err(CliError::model("29-body modes"))?;
     Ok(modes
         .iter()

@@ -114,18 +114,31 @@ pub fn compute(sc: &Scenario, c: &Common) -> Result<(History, History, Report)> 
     let pb = crate::progress::bar(4, "study");
     let data = models::vehicle(c)?;
     let params = models::derive_params(&data)?;
-    let t0 = Instant::now();
-    let lin_model = models::linear_model(&params)?;
-    let lin = models::linear_history(&lin_model, sc)?;
-    let t_lin = t0.elapsed().as_secs_f64();
+    // The analytical model and the modal analysis run beside the simulation.
+    let tb = models::trolleybus_model(&data, trolleybus::Variant::Nonlinear)?;
     pb.inc(1);
-    let t0 = Instant::now();
-    let non = models::nonlinear_history(&data, trolleybus::Variant::Nonlinear, sc)?;
-    let t_non = t0.elapsed().as_secs_f64();
-    pb.inc(1);
+    let ((lin_res, t_lin), (non_res, t_non, modes_res)) = rayon::join(
+        || {
+            let t0 = Instant::now();
+            let r = models::linear_model(&params)
+                .and_then(|m| models::linear_history(&m, sc).map(|h| (m, h)));
+            (r, t0.elapsed().as_secs_f64())
+        },
+        || {
+            let t0 = Instant::now();
+            let (h, m) = rayon::join(
+                || models::trolleybus_history(&tb, sc),
+                || models::trolleybus_modes(&tb),
+            );
+            (h, t0.elapsed().as_secs_f64(), m)
+        },
+    );
+    let (lin_model, lin) = lin_res?;
+    let non = non_res?;
+    pb.inc(2);
     let modes = Modes {
         linear: models::linear_modes(&lin_model),
-        nonlinear: models::nonlinear_modes(&data)?,
+        nonlinear: modes_res?,
     };
     pb.inc(1);
     let events = axle_events(&sc.passage(lin_model.tyres())?, sc.t_end);
