@@ -50,6 +50,12 @@ pub struct Workspace {
     pub(crate) c: Vec<Spatial>,
     /// Mass matrix, then its factor (lower triangle).
     pub(crate) h: DMatrix<f64>,
+    /// Ancestor coordinates of every coordinate, nearest first, flattened:
+    /// those of k are `anc[anc_start[k]..anc_start[k + 1]]`. The ancestors of
+    /// the m-th ancestor of k are the tail after it, which lets the sparse
+    /// factorisation run over slices instead of chasing parent links.
+    anc: Vec<usize>,
+    anc_start: Vec<usize>,
 }
 
 impl Workspace {
@@ -57,7 +63,20 @@ impl Workspace {
     pub fn new(model: &Model) -> Workspace {
         let nb = model.bodies.len();
         let n = model.dofs.len();
+        let mut anc = Vec::new();
+        let mut anc_start = Vec::with_capacity(n + 1);
+        for k in 0..n {
+            anc_start.push(anc.len());
+            let mut j = model.dofs[k].parent;
+            while j != NONE {
+                anc.push(j);
+                j = model.dofs[j].parent;
+            }
+        }
+        anc_start.push(anc.len());
         Workspace {
+            anc,
+            anc_start,
             rot: vec![M3::identity(); nb],
             pos: vec![V3::zeros(); nb],
             vel: vec![Spatial::ZERO; nb],
@@ -225,29 +244,27 @@ impl Workspace {
     /// of k) is stored in the upper triangle at `h[(i, k)]`, so that the
     /// inner loops run down contiguous columns. `Err(k)`: pivot k not positive.
     pub(crate) fn factor(&mut self, model: &Model) -> Result<(), usize> {
-        let lambda = |i: usize| model.dofs[i].parent;
-        let h = &mut self.h;
-        for k in (0..model.dofs.len()).rev() {
-            let d = h[(k, k)];
+        let n = model.dofs.len();
+        let h = self.h.as_mut_slice();
+        for k in (0..n).rev() {
+            let a = &self.anc[self.anc_start[k]..self.anc_start[k + 1]];
+            let d = h[k + k * n];
             if !(d > 0.0 && d.is_finite()) {
                 return Err(k);
             }
             let d = d.sqrt();
-            h[(k, k)] = d;
-            let mut i = lambda(k);
-            while i != NONE {
-                h[(i, k)] /= d;
-                i = lambda(i);
+            h[k + k * n] = d;
+            let inv = 1.0 / d;
+            for &i in a {
+                h[i + k * n] *= inv;
             }
-            let mut i = lambda(k);
-            while i != NONE {
-                let lki = h[(i, k)];
-                let mut j = i;
-                while j != NONE {
-                    h[(j, i)] -= lki * h[(j, k)];
-                    j = lambda(j);
+            for (m, &i) in a.iter().enumerate() {
+                let lki = h[i + k * n];
+                // Row j of column i, j = i and i's ancestors (the tail of a).
+                h[i + i * n] -= lki * lki;
+                for &j in &a[m + 1..] {
+                    h[j + i * n] -= lki * h[j + k * n];
                 }
-                i = lambda(i);
             }
         }
         Ok(())
@@ -255,28 +272,24 @@ impl Workspace {
 
     /// Solves `H x = b` in place with the factor from [`Workspace::factor`].
     pub(crate) fn solve(&self, model: &Model, x: &mut [f64]) {
-        let lambda = |i: usize| model.dofs[i].parent;
-        let h = &self.h;
         let n = model.dofs.len();
+        let h = self.h.as_slice();
+        let anc = |i: usize| &self.anc[self.anc_start[i]..self.anc_start[i + 1]];
         // Lᵀ y = b.
         for i in (0..n).rev() {
-            x[i] /= h[(i, i)];
+            x[i] /= h[i + i * n];
             let yi = x[i];
-            let mut j = lambda(i);
-            while j != NONE {
-                x[j] -= h[(j, i)] * yi;
-                j = lambda(j);
+            for &j in anc(i) {
+                x[j] -= h[j + i * n] * yi;
             }
         }
         // L x = y.
         for i in 0..n {
             let mut s = x[i];
-            let mut j = lambda(i);
-            while j != NONE {
-                s -= h[(j, i)] * x[j];
-                j = lambda(j);
+            for &j in anc(i) {
+                s -= h[j + i * n] * x[j];
             }
-            x[i] = s / h[(i, i)];
+            x[i] = s / h[i + i * n];
         }
     }
 
