@@ -27,6 +27,17 @@ impl OdeSystem for System {
         }
     }
 
+    fn jacobian_cost(&self) -> usize {
+        match self.jacobian_kind() {
+            // Measured on the 29-body, 47-DOF vehicle tree (README,
+            // `jacobian_vehicle_tree` vs `rhs_vehicle_tree`): 210 µs vs
+            // 14.5 µs, ≈ 15 right-hand sides (one force and mass-matrix
+            // evaluation plus 2n sparse solves).
+            JacobianKind::Elements => 15,
+            JacobianKind::FiniteDifference => System::dim(self) + 1,
+        }
+    }
+
     fn n_events(&self) -> usize {
         match self.contact_mode() {
             ContactMode::Events => self.model().tyres.len(),

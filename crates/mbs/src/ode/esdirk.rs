@@ -17,8 +17,10 @@
 //! `J` is evaluated at the start, after a Newton failure with a stale `J`,
 //! and before the next step when the last one's contraction exceeded 0.5 or
 //! when the extra iterations of slowly contracting (θ > 0.05) stage solves
-//! since the last `J` add up to more than a finite-difference Jacobian costs
-//! (`dim + 1` right-hand sides); it is kept across breakpoints and events.
+//! since the last `J` add up to more than a Jacobian costs
+//! ([`OdeSystem::jacobian_cost`] right-hand sides: `dim + 1` for finite
+//! differences, far fewer for an assembled one); it is kept across
+//! breakpoints and events.
 //!
 //! Newton convergence (Hairer & Wanner, *Solving ODEs II*, §IV.8): with the
 //! contraction `θ_k = ‖Δ_k‖/‖Δ_{k−1}‖` and `η = θ/(1−θ)` (from the previous
@@ -444,9 +446,8 @@ impl Stepper for Esdirk {
                 self.jac_fresh = false;
                 // Refresh J when Newton is close to failing, or when the
                 // slow-contraction iterations since the last J exceed what a
-                // new one costs (dim + 1 right-hand sides with finite
-                // differences).
-                if self.theta_max > THETA_REFRESH || self.extra_iterations > n + 1 {
+                // new one costs.
+                if self.theta_max > THETA_REFRESH || self.extra_iterations > sys.jacobian_cost() {
                     self.need_jac = true;
                 }
                 let fac_max = if last_rejected { 1.0 } else { FAC_MAX };

@@ -20,7 +20,8 @@
 //!   `z − hγ f(t + c_i h, z) = ψ_i` by modified Newton with the matrix
 //!   `I − hγJ`: the Jacobian `J` is kept across steps, breakpoints and
 //!   events until Newton fails, converges slowly (contraction > 0.5), or has
-//!   spent more extra iterations than a new Jacobian costs, and
+//!   spent more extra iterations than a new Jacobian costs
+//!   ([`OdeSystem::jacobian_cost`]), and
 //!   the LU factors are kept while `h` is unchanged (a proposed growth by
 //!   less than 20 % is declined to keep them). A step whose Newton iteration
 //!   diverges is retried with a fresh Jacobian, then with a quarter of the
@@ -127,6 +128,15 @@ pub trait OdeSystem {
     /// [`OdeSystem::rhs`]).
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut DMatrix<f64>) -> Result<(), String> {
         finite_difference_jacobian(self, t, y, jac)
+    }
+
+    /// Cost of one [`OdeSystem::jacobian`] call in right-hand-side
+    /// evaluations. The implicit method refreshes `J` once the extra Newton
+    /// iterations spent with a stale one exceed this. Default `dim + 1` (the
+    /// forward-difference Jacobian); override it when the Jacobian is
+    /// assembled more cheaply.
+    fn jacobian_cost(&self) -> usize {
+        self.dim() + 1
     }
 
     /// Number of event functions (zero crossings to locate). Default 0.
