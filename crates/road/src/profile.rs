@@ -400,7 +400,8 @@ pub(crate) fn circular_segment_at(
                 ));
             }
             // The lower segment: h = R − √(R² − d²/4).
-            (r - (r * r - 0.25 * d * d).sqrt(), r)
+            // Written as (d²/4) / (R + √(R² − d²/4)) to avoid cancellation for R ≫ d.
+            (0.25 * d * d / (r + (r * r - 0.25 * d * d).sqrt()), r)
         }
         (Some(h), Some(r), Some(d)) => {
             check_segment(path, h, r)?;
@@ -442,8 +443,11 @@ impl Profile for Shape {
                     return ProfileSample::FLAT;
                 }
                 let s = (radius * radius - u * u).sqrt();
+                // h = s − (R − h0) without cancellation: s² − (R − h0)² = half² − u², so
+                // h = (half − u)(half + u) / (s + R − h0). For flat segments (R ≫ h0)
+                // the direct difference loses ~ε·R absolute, far above ε·h0.
                 ProfileSample {
-                    h: s - (radius - height),
+                    h: (half - u) * (half + u) / (s + radius - height),
                     dh: -u / s,
                     ddh: -radius * radius / (s * s * s),
                 }

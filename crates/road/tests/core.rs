@@ -501,3 +501,30 @@ fn accelerating_vehicle_stood_at_rest_before_it_started() {
         assert!((m.time_at(m.state(t).0) - t).abs() < 1e-12, "t = {t}");
     }
 }
+
+/// Regression: a flat circular segment (R ≫ h, here R ≈ 520 m for h = 60 µm) lost
+/// ~ε·R ≈ 1e-13 m of its height to cancellation in √(R² − u²) − (R − h), noise of
+/// 2e-9 relative that stalled adaptive quadratures downstream. Reference: the series
+/// h − u²/(2R) − u⁴/(8R³) − u⁶/(16R⁵), whose truncation is below 1e-22 m here.
+#[test]
+fn flat_circular_segment_height_has_no_cancellation_noise() {
+    let h0 = 60e-6;
+    let shape = Shape::circular_segment(Some(h0), None, Some(0.5)).unwrap();
+    let radius = match shape {
+        Shape::CircularSegment { radius, .. } => radius,
+        _ => unreachable!("a circular segment"),
+    };
+    for k in 0..=100 {
+        let u = -0.249 + 0.498 * k as f64 / 100.0;
+        let reference = h0
+            - u * u / (2.0 * radius)
+            - u.powi(4) / (8.0 * radius.powi(3))
+            - u.powi(6) / (16.0 * radius.powi(5));
+        let h = shape.sample(u).h;
+        // A few ulps of h0: the series itself is evaluated with error ~2ε·h0.
+        assert!(
+            (h - reference).abs() <= 1e-14 * h0,
+            "u = {u}: h = {h:e}, reference {reference:e}"
+        );
+    }
+}
