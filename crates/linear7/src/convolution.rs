@@ -169,6 +169,12 @@ impl Response {
 
 /// Bisection depth limit of the adaptive quadrature.
 const MAX_DEPTH: u32 = 40;
+/// Gauss–Kronrod pieces one response may evaluate in all. The depth limit alone does
+/// not bound the work: where the excitation carries round-off noise above the
+/// tolerance floor on a whole support, every branch would bisect down to
+/// `MAX_DEPTH` (2⁴⁰ pieces). Past this budget (about 0.1–0.3 s of work) pieces are
+/// accepted as they are and counted in [`Response::unconverged`].
+const MAX_PIECES: usize = 200_000;
 /// Accept a Gauss–Kronrod piece when |K15 − G7| ≤ REL_TOL · ∫|h| over it.
 const REL_TOL: f64 = 1e-13;
 /// … or when |K15 − G7| ≤ ABS_TOL · max|h_w| · (b − a).
@@ -189,6 +195,8 @@ struct Work<'a> {
     nodes: [(f64, f64, f64); 15],
     tables: Vec<ExpTable>,
     unconverged: usize,
+    /// Gauss–Kronrod pieces still allowed ([`MAX_PIECES`] at the start).
+    budget: usize,
     /// Per tyre, an estimate of max |h| over its support (m).
     hscale: Vec<f64>,
 }
@@ -283,11 +291,13 @@ impl Work<'_> {
         // Relative to the piece's ∫|h|, with a floor at round-off of h itself (h is
         // computed with an absolute error ~ε·R near an obstacle's edge, where h → 0).
         let tol = REL_TOL * abs + ABS_TOL * self.hscale[w] * (b - a);
+        self.budget = self.budget.saturating_sub(1);
         if err <= tol
             || depth >= MAX_DEPTH
+            || self.budget == 0
             || half.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
         {
-            if depth >= MAX_DEPTH && err > tol {
+            if err > tol {
                 self.unconverged += 1;
             }
             let t = &self.tables[ti];
@@ -391,6 +401,7 @@ pub fn response(
         nodes: quadrature::nodes(),
         tables: Vec::new(),
         unconverged: 0,
+        budget: MAX_PIECES,
         hscale: (0..nw).map(|w| height_scale(passage, w, &pcs[w])).collect(),
     };
     let ns = times.len();
