@@ -1,0 +1,162 @@
+//! Cross-validation of the two model routes on the same 7-DOF vehicle: the
+//! analytical solution of `linear7` (Laplace transform, partial fractions, exact
+//! convolution) against the vehicle rebuilt as a multibody model in `mbs`
+//! (prismatic and revolute joints, linear elements, bilateral tyres, no gravity)
+//! and integrated in time by `mbs::ode`.
+//!
+//! Neither side shares code with the other beyond the road passage: agreement
+//! checks the assembly of M, B, K, the sign conventions, the residues and the
+//! convolution of `linear7`, and the joint kinematics, force elements and
+//! integrator of `mbs`.
+
+use linear7::{Model, Params};
+use mbs::System;
+use mbs::ode::{Method, Options};
+use mbs::samples::{Point7, Tyre7, VEHICLE7_COORDINATES, Vehicle7, vehicle7};
+use road::{Lateral, Motion, Passage, Placed, Shape, Track};
+
+/// The `linear7` parameter set as the plain numbers of `mbs::samples::vehicle7`.
+fn to_mbs(p: &Params) -> Vehicle7 {
+    let pt = |x: f64, y: f64, k: f64| Point7 { x, y, k };
+    let ty = |t: &linear7::TyreParams| Tyre7 {
+        name: t.name.clone(),
+        x: t.x,
+        y: t.y,
+        k: t.k,
+        b: t.b,
+    };
+    Vehicle7 {
+        m: p.m,
+        m1: p.m1,
+        m2: p.m2,
+        m3: p.m3,
+        ix: p.ix,
+        iy: p.iy,
+        i3x: p.i3x,
+        dxy: p.dxy,
+        front_x: p.front_tyres[0].x,
+        rear_x: p.rear_tyres[0].x,
+        front_springs: p.front_springs.iter().map(|s| pt(s.x, s.y, s.k)).collect(),
+        rear_springs: p.rear_springs.iter().map(|s| pt(s.x, s.y, s.k)).collect(),
+        front_dampers: p.front_dampers.iter().map(|d| pt(d.x, d.y, d.b)).collect(),
+        rear_dampers: p.rear_dampers.iter().map(|d| pt(d.x, d.y, d.b)).collect(),
+        front_tyres: p.front_tyres.iter().map(ty).collect(),
+        rear_tyres: p.rear_tyres.iter().map(ty).collect(),
+    }
+}
+
+/// The ŠKODA VÝZKUM layout (right, both, left; crests at 10, 30, 50 m; chord
+/// 0.5 m) with circular segments of the given height.
+fn track(height: f64) -> Track {
+    let seg = Shape::circular_segment(Some(height), None, Some(0.5)).unwrap();
+    let placed = |x: f64, lateral: Lateral| Placed {
+        x,
+        lateral,
+        shape: seg.clone(),
+    };
+    Track {
+        name: format!("test track, obstacles {height} m"),
+        obstacles: vec![
+            placed(10.0, Lateral::Right),
+            placed(30.0, Lateral::Both),
+            placed(50.0, Lateral::Left),
+        ],
+    }
+}
+
+struct Histories {
+    linear: Vec<[f64; 7]>,
+    mbs: Vec<[f64; 7]>,
+}
+
+fn run_both(p: &Params, height: f64) -> Histories {
+    let model = Model::new(p).unwrap();
+    let times: Vec<f64> = (0..=900).map(|k| k as f64 * 0.01).collect();
+    let passage = || {
+        Passage::new(
+            track(height),
+            Motion::constant(40.0 / 3.6).unwrap(),
+            model.tyres(),
+        )
+        .unwrap()
+    };
+    let linear = model.response(&passage(), &times).unwrap().q;
+
+    let mb = vehicle7(&to_mbs(p)).unwrap();
+    let idx: Vec<usize> = VEHICLE7_COORDINATES
+        .iter()
+        .map(|n| mb.coordinate_by_name(n).unwrap())
+        .collect();
+    let n = mb.dof();
+    let mut sys = System::new(mb, passage()).unwrap();
+    // rtol 1e-10: the integrator's own error must sit well below the 1e-6 agreement
+    // asked of the two routes. atol scales with the obstacle height.
+    let opts = Options {
+        method: Method::Dopri5,
+        rtol: 1e-10,
+        atol: 1e-8 * height,
+        ..Options::default()
+    };
+    let run = sys.simulate(0.0, &vec![0.0; 2 * n], &times, &opts).unwrap();
+    let mbs = run
+        .y
+        .iter()
+        .map(|y| std::array::from_fn(|j| y[idx[j]]))
+        .collect();
+    Histories { linear, mbs }
+}
+
+/// max_t |q_lin − q_mbs| / max_t |q_lin| for each coordinate.
+fn relative_differences(h: &Histories) -> [f64; 7] {
+    std::array::from_fn(|j| {
+        let peak = h.linear.iter().map(|q| q[j].abs()).fold(0.0, f64::max);
+        let diff = h
+            .linear
+            .iter()
+            .zip(&h.mbs)
+            .map(|(a, b)| (a[j] - b[j]).abs())
+            .fold(0.0, f64::max);
+        diff / peak
+    })
+}
+
+/// With 60 µm obstacles the multibody model's geometric nonlinearity (third order
+/// in the angles, ≲ (1e-5 rad)² relative) is far below round-off of the 1e-6
+/// goal, so the two routes must agree to 1e-6 of each coordinate's peak.
+#[test]
+fn linear7_and_mbs_agree_on_the_test_track_layout_at_small_amplitude() {
+    let p = linear7::samples::reference();
+    let h = run_both(&p, 60e-6);
+    let rel = relative_differences(&h);
+    for (j, r) in rel.iter().enumerate() {
+        assert!(
+            *r < 1e-6,
+            "{}: linear7 and mbs differ by {r:.3e} of the peak",
+            linear7::COORDINATE_NAMES[j]
+        );
+    }
+}
+
+/// At the real 60 mm the multibody kinematics are exact and `linear7` is their
+/// first-order approximation: a body point moves by y·sin φ − x·sin θ·cos φ, not
+/// y·φ − x·θ. The relative difference is then of the order of the squared peak
+/// angle (sin a = a − a³/6, cross terms a·b²/2), so the bound here is
+/// 2·a_max² + 1e-6 with a_max the largest peak angle of the linear response.
+#[test]
+fn linear7_and_mbs_differ_only_by_geometric_nonlinearity_at_60_mm() {
+    let p = linear7::samples::reference();
+    let h = run_both(&p, 0.060);
+    let a_max = [0usize, 1, 6]
+        .iter()
+        .map(|&j| h.linear.iter().map(|q| q[j].abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    let bound = 2.0 * a_max * a_max + 1e-6;
+    let rel = relative_differences(&h);
+    for (j, r) in rel.iter().enumerate() {
+        assert!(
+            *r < bound,
+            "{}: linear7 and mbs differ by {r:.3e} of the peak (bound {bound:.3e}, a_max {a_max:.3e} rad)",
+            linear7::COORDINATE_NAMES[j]
+        );
+    }
+}
