@@ -667,7 +667,7 @@ impl Trolleybus {
         self.histories(&mut sys, &run)
     }
 
-    /// Simulates a passage with Dormand–Prince 5(4) at rtol 1e-6, atol 1e-9.
+    /// Simulates a passage with [`Self::integrator_options`].
     ///
     /// # Errors
     /// As [`Self::simulate_with`].
@@ -676,7 +676,29 @@ impl Trolleybus {
         passage: &road::Passage,
         times: &[f64],
     ) -> Result<Histories, TrolleybusError> {
-        self.simulate_with(passage, times, &Options::default())
+        self.simulate_with(passage, times, &Self::integrator_options())
+    }
+
+    /// The integrator settings of [`Self::simulate`]: Dormand–Prince 5(4) at
+    /// rtol 1e-6 and atol 1e-6 (in the state's units: m, rad, m/s, rad/s).
+    ///
+    /// Chosen by accuracy, measured against a reference run at rtol 1e-10,
+    /// atol 1e-13 on the nonlinear test track (`examples/convergence.rs`,
+    /// asserted on the first obstacle by `tests/convergence.rs`): the paper's
+    /// displacements differ by ≤ 1.1e-6 m (z, z1, z2, z3) and ≤ 7.3e-7 rad
+    /// (φ, θ, φ3), an order of magnitude inside the 1e-5 m the study needs,
+    /// with 32 % fewer right-hand sides than atol 1e-9 (which resolves
+    /// nanometres, ≤ 2.7e-7 m here). The step is bounded by stability (the
+    /// damper rods' overdamped mode, |λ| ≈ 6 000 s⁻¹) more than by accuracy,
+    /// so tighter settings cost little more.
+    #[must_use]
+    pub fn integrator_options() -> Options {
+        Options {
+            method: mbs::ode::Method::Dopri5,
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..Options::default()
+        }
     }
 
     fn histories(&self, sys: &mut System, run: &mbs::Run) -> Result<Histories, TrolleybusError> {
