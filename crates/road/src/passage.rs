@@ -190,6 +190,9 @@ struct TyreIndex {
     bucket_inv_width: f64,
     breakpoints: Vec<f64>,
     support_times: Vec<(f64, f64)>,
+    /// Indices of the profiles covering the tyre's y, in track order: with the offset,
+    /// all that the rest of the index is built from.
+    covering: Vec<u32>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -368,6 +371,21 @@ impl Passage {
     #[must_use]
     pub fn support_times(&self, i: usize) -> &[(f64, f64)] {
         &self.index[i].support_times
+    }
+
+    /// Whether tyres `i` and `j` see the same excitation at every time: the same offset
+    /// and the same covering profiles (e.g. both tyres of a rear twin when every
+    /// profile spans the twin), so that [`Passage::excitation`], the breakpoints and the
+    /// support times of both are identical, bit for bit. A sufficient test, not a
+    /// necessary one: two tyres that happen to meet equal profiles placed differently
+    /// are reported different.
+    ///
+    /// # Panics
+    /// If `i` or `j` is `>= self.tyres().len()`.
+    #[must_use]
+    pub fn same_excitation(&self, i: usize, j: usize) -> bool {
+        self.tyres[i].offset.to_bits() == self.tyres[j].offset.to_bits()
+            && self.index[i].covering == self.index[j].covering
     }
 }
 
@@ -567,6 +585,7 @@ fn build_index(track: &Track, motion: &Motion, tyre: &Tyre) -> TyreIndex {
         bucket_inv_width,
         breakpoints,
         support_times,
+        covering: covering.iter().map(|&(j, _, _)| j).collect(),
     }
 }
 
@@ -575,6 +594,45 @@ mod tests {
     use super::*;
     use crate::profile::Shape;
     use crate::track::{Lateral, Placed};
+
+    #[test]
+    fn twin_tyres_share_their_excitation_and_nothing_else_does() {
+        let p = crate::samples::skoda_passage_40kmh();
+        let n = p.tyres().len();
+        // Tyres 1, 2, 31, 32, 41, 42: only the rear twins (2, 3) and (4, 5) pair up.
+        for i in 0..n {
+            for j in 0..n {
+                let expect = i == j || (i / 2 == j / 2 && i >= 2);
+                assert_eq!(p.same_excitation(i, j), expect, "tyres {i}, {j}");
+                if expect {
+                    assert_eq!(p.breakpoints(i), p.breakpoints(j));
+                    assert_eq!(p.support_times(i), p.support_times(j));
+                    for k in 0..2000 {
+                        let t = k as f64 * 3e-3;
+                        assert_eq!(p.excitation(i, t), p.excitation(j, t), "t = {t}");
+                    }
+                }
+            }
+        }
+        // An obstacle that covers only one tyre of a twin separates them.
+        let mut track = Track::skoda_vyzkum();
+        track.obstacles.push(Placed {
+            x: 70.0,
+            lateral: Lateral::Interval {
+                y_min: 0.9,
+                y_max: 1.2,
+            },
+            shape: Shape::obstacle_ii(),
+        });
+        let q = Passage::new(
+            track,
+            Motion::constant(10.0).unwrap(),
+            crate::samples::trolleybus_tyres(),
+        )
+        .unwrap();
+        assert!(!q.same_excitation(2, 3));
+        assert!(q.same_excitation(4, 5));
+    }
 
     #[test]
     fn bucket_lookup_equals_binary_search_on_clustered_edges() {
