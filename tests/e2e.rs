@@ -102,14 +102,6 @@ fn tbus_runs_with_no_arguments() {
     let o = tbus(&[], &d);
     let out = d.join("out");
     let stderr = String::from_utf8_lossy(&o.stderr);
-    if stderr.contains("not available yet") {
-        // A build without the multibody simulation must say so in one line and
-        // write nothing; the full checks below run once it exists.
-        one_line_error(&o);
-        assert!(!out.exists(), "a failed study left output");
-        eprintln!("NOTE: default study not checked in full: {stderr}");
-        return;
-    }
     assert!(o.status.success(), "tbus failed: {stderr}");
     let names = files_in(&out);
     for f in [
@@ -368,4 +360,27 @@ fn modes_as_json_list_both_models() {
         "{f:?}"
     );
     std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn out_without_a_subcommand_directs_the_default_study() {
+    let d = temp_dir("top-out");
+    let o = tbus(
+        &["--out", "elsewhere", "--t-end", "1", "--sample-rate", "100"],
+        &d,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let names = files_in(&d.join("elsewhere"));
+    for f in ["linear.csv", "nonlinear.csv", "report.json", "report.md"] {
+        assert!(names.iter().any(|n| n == f), "{f} missing from {names:?}");
+    }
+    assert!(
+        !d.join("out").exists(),
+        "wrote to the default directory too"
+    );
+    // Before another subcommand it would be silently ignored: an error instead.
+    let o = tbus(&["--out", "x", "linear", "--t-end", "1"], &d);
+    let err = one_line_error(&o);
+    assert!(err.contains("--out"), "{err}");
+    assert!(!d.join("x").exists());
 }

@@ -15,6 +15,10 @@ pub struct Cli {
     /// Options shared by all subcommands.
     #[command(flatten)]
     pub common: Common,
+    /// Output directory of the default study when no subcommand is given
+    /// (`tbus --out DIR` is `tbus study --out DIR`; default `out`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// What to do (default: `study`).
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -179,15 +183,6 @@ pub struct InfluenceArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Output format of `tbus sweep`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SweepFormat {
-    /// Comma-separated values.
-    Csv,
-    /// Apache Parquet.
-    Parquet,
-}
-
 /// `tbus sweep`.
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
@@ -204,9 +199,6 @@ pub struct SweepArgs {
     /// Output file.
     #[arg(long, value_name = "FILE", default_value = "sweep.csv")]
     pub out: PathBuf,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = SweepFormat::Csv)]
-    pub format: SweepFormat,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,

@@ -64,9 +64,6 @@ pub enum CliError {
         /// The model crate's message.
         reason: String,
     },
-    /// A feature this build cannot provide yet.
-    #[error("not available yet: {0}")]
-    NotAvailable(String),
 }
 
 /// Shorthand for results of this program.

@@ -29,9 +29,22 @@ use crate::error::Result;
 use crate::scenario::Scenario;
 
 fn run(cli: Cli) -> Result<String> {
-    let command = cli
-        .command
-        .unwrap_or(Command::Study(StudyArgs { out: "out".into() }));
+    let command = match (cli.command, &cli.out) {
+        (None, out) => Command::Study(StudyArgs {
+            out: out.clone().unwrap_or_else(|| "out".into()),
+        }),
+        (Some(_), Some(out)) => {
+            return Err(error::CliError::Option {
+                name: "out",
+                reason: format!(
+                    "{} given before the subcommand: that --out belongs to the default \
+                     study only; give it after the subcommand",
+                    out.display()
+                ),
+            });
+        }
+        (Some(c), None) => c,
+    };
     let sc = || Scenario::from_common(&cli.common);
     match &command {
         Command::Study(a) => cmd::study::run(&sc()?, &cli.common, a),

@@ -13,7 +13,7 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
-use crate::cli::{Common, SweepArgs, SweepFormat, SweepModels};
+use crate::cli::{Common, SweepArgs, SweepModels};
 use crate::error::{CliError, Result};
 use crate::history::History;
 use crate::models;
@@ -154,12 +154,6 @@ fn metrics_row(
 
 /// Runs the command; returns the text for stdout.
 pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
-    if a.format == SweepFormat::Parquet {
-        return Err(CliError::NotAvailable(
-            "Parquet output (no Parquet writer among the workspace dependencies); use --format csv"
-                .into(),
-        ));
-    }
     let axes = a
         .params
         .iter()
