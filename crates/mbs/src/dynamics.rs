@@ -48,12 +48,18 @@ pub struct Workspace {
     pub(crate) s: Vec<Spatial>,
     /// Velocity-product accelerations (v × S) q̇ of each freedom.
     pub(crate) c: Vec<Spatial>,
-    /// Mass matrix, then its factor (lower triangle).
-    pub(crate) h: DMatrix<f64>,
+    /// Diagonal of the mass matrix, then of its factor L.
+    diag: Vec<f64>,
+    /// The off-diagonal ancestor entries of the mass matrix, then of L, packed
+    /// row by row: `low[anc_start[k] + m]` is H (then L) at row k, column
+    /// `anc[anc_start[k] + m]`. Every other off-diagonal entry is zero (no
+    /// fill-in), so this is the whole matrix.
+    low: Vec<f64>,
     /// Ancestor coordinates of every coordinate, nearest first, flattened:
     /// those of k are `anc[anc_start[k]..anc_start[k + 1]]`. The ancestors of
-    /// the m-th ancestor of k are the tail after it, which lets the sparse
-    /// factorisation run over slices instead of chasing parent links.
+    /// the m-th ancestor i of k are the tail after it, so row i of `low` lines
+    /// up with the tail of row k and the factorisation's update of row i is
+    /// one contiguous `axpy`.
     anc: Vec<usize>,
     anc_start: Vec<usize>,
 }
@@ -74,6 +80,7 @@ impl Workspace {
             }
         }
         anc_start.push(anc.len());
+        let nl = anc.len();
         Workspace {
             anc,
             anc_start,
@@ -87,7 +94,8 @@ impl Workspace {
             fext: vec![Spatial::ZERO; nb],
             s: vec![Spatial::ZERO; n],
             c: vec![Spatial::ZERO; n],
-            h: DMatrix::zeros(n, n),
+            diag: vec![0.0; n],
+            low: vec![0.0; nl],
         }
     }
 
@@ -217,7 +225,8 @@ impl Workspace {
         }
     }
 
-    /// Mass matrix H(q) into the workspace (both triangles), after kinematics.
+    /// Mass matrix H(q) into the workspace (its diagonal and the packed
+    /// ancestor rows, the only non-zeros), after kinematics.
     pub(crate) fn crba(&mut self, model: &Model) {
         let nb = model.bodies.len();
         self.comp[..nb].copy_from_slice(&self.inertia[..nb]);
@@ -230,40 +239,45 @@ impl Workspace {
         }
         for k in 0..model.dofs.len() {
             let f = self.comp[model.dofs[k].body].mul(&self.s[k]);
-            let mut j = k;
-            while j != NONE {
-                let v = self.s[j].dot(&f);
-                self.h[(k, j)] = v;
-                self.h[(j, k)] = v;
-                j = model.dofs[j].parent;
+            self.diag[k] = self.s[k].dot(&f);
+            let (start, end) = (self.anc_start[k], self.anc_start[k + 1]);
+            for (l, &j) in self.low[start..end].iter_mut().zip(&self.anc[start..end]) {
+                *l = self.s[j].dot(&f);
             }
         }
     }
 
-    /// Sparse `H = Lᵀ L` factorisation in place. L_ki (i ≤ k, i an ancestor
-    /// of k) is stored in the upper triangle at `h[(i, k)]`, so that the
-    /// inner loops run down contiguous columns. `Err(k)`: pivot k not positive.
+    /// Sparse `H = Lᵀ L` factorisation in place (RBDA §6.5, rows k from the
+    /// last): row k of L is row k of H divided by its pivot, and each
+    /// ancestor i of k loses `L_ki L_kj` for j = i and i's ancestors.
+    /// `Err(k)`: pivot k not positive.
     pub(crate) fn factor(&mut self, model: &Model) -> Result<(), usize> {
         let n = model.dofs.len();
-        let h = self.h.as_mut_slice();
+        debug_assert_eq!(self.diag.len(), n);
         for k in (0..n).rev() {
-            let a = &self.anc[self.anc_start[k]..self.anc_start[k + 1]];
-            let d = h[k + k * n];
+            let (start, end) = (self.anc_start[k], self.anc_start[k + 1]);
+            let d = self.diag[k];
             if !(d > 0.0 && d.is_finite()) {
                 return Err(k);
             }
             let d = d.sqrt();
-            h[k + k * n] = d;
+            self.diag[k] = d;
             let inv = 1.0 / d;
-            for &i in a {
-                h[i + k * n] *= inv;
+            // Ancestors have smaller indices, so their rows all lie before row k.
+            let (before, row_k) = self.low.split_at_mut(start);
+            let row_k = &mut row_k[..end - start];
+            for l in row_k.iter_mut() {
+                *l *= inv;
             }
-            for (m, &i) in a.iter().enumerate() {
-                let lki = h[i + k * n];
-                // Row j of column i, j = i and i's ancestors (the tail of a).
-                h[i + i * n] -= lki * lki;
-                for &j in &a[m + 1..] {
-                    h[j + i * n] -= lki * h[j + k * n];
+            let anc_k = &self.anc[start..end];
+            for (m, (&i, &lki)) in anc_k.iter().zip(row_k.iter()).enumerate() {
+                self.diag[i] -= lki * lki;
+                // Row i of L spans i's ancestors, the tail of k's after i.
+                let si = self.anc_start[i];
+                let tail = &row_k[m + 1..];
+                let row_i = &mut before[si..si + tail.len()];
+                for (li, &lkj) in row_i.iter_mut().zip(tail) {
+                    *li -= lki * lkj;
                 }
             }
         }
@@ -273,23 +287,25 @@ impl Workspace {
     /// Solves `H x = b` in place with the factor from [`Workspace::factor`].
     pub(crate) fn solve(&self, model: &Model, x: &mut [f64]) {
         let n = model.dofs.len();
-        let h = self.h.as_slice();
-        let anc = |i: usize| &self.anc[self.anc_start[i]..self.anc_start[i + 1]];
+        let row = |i: usize| {
+            let (start, end) = (self.anc_start[i], self.anc_start[i + 1]);
+            self.anc[start..end].iter().zip(&self.low[start..end])
+        };
         // Lᵀ y = b.
         for i in (0..n).rev() {
-            x[i] /= h[i + i * n];
+            x[i] /= self.diag[i];
             let yi = x[i];
-            for &j in anc(i) {
-                x[j] -= h[j + i * n] * yi;
+            for (&j, &l) in row(i) {
+                x[j] -= l * yi;
             }
         }
         // L x = y.
         for i in 0..n {
             let mut s = x[i];
-            for &j in anc(i) {
-                s -= h[j + i * n] * x[j];
+            for (&j, &l) in row(i) {
+                s -= l * x[j];
             }
-            x[i] = s / h[i + i * n];
+            x[i] = s / self.diag[i];
         }
     }
 
@@ -297,9 +313,18 @@ impl Workspace {
     pub fn mass_matrix(&mut self, model: &Model, q: &[f64]) -> DMatrix<f64> {
         let zero = vec![0.0; q.len()];
         self.kinematics(model, q, &zero);
-        self.h.fill(0.0);
         self.crba(model);
-        self.h.clone()
+        let n = q.len();
+        let mut h = DMatrix::zeros(n, n);
+        for k in 0..n {
+            h[(k, k)] = self.diag[k];
+            let (start, end) = (self.anc_start[k], self.anc_start[k + 1]);
+            for (&j, &v) in self.anc[start..end].iter().zip(&self.low[start..end]) {
+                h[(k, j)] = v;
+                h[(j, k)] = v;
+            }
+        }
+        h
     }
 
     /// Inverse dynamics without force elements: the joint forces (N, N·m) that
