@@ -29,6 +29,16 @@
 //! smooth piece is integrated by adaptive Gauss–Kronrod 7/15, bisected until
 //! |K15 − G7| ≤ 1e-13 of the piece's ∫|h| (the K15 value is far more accurate than that
 //! estimate of the G7 error).
+//!
+//! # Cost
+//! Tyres that see the same excitation ([`Passage::same_excitation`]: same offset, same
+//! covering profiles, e.g. both tyres of a rear twin under obstacles that span it) form
+//! one group: one quadrature per group, with the β_cw of its tyres summed. Samples whose
+//! interval meets no piece and that lie on no support form runs of pure free decay,
+//! handled by a tight loop (decay factor e^{λ_c Δt} from a small cache keyed by the exact
+//! step, then one fused output map); only the other samples look at the tyres. States,
+//! λ_c and output maps are stored split into real and imaginary parts, channel by
+//! channel, so that both loops vectorise.
 
 use crate::Linear7Error;
 use crate::assemble::N;
@@ -49,14 +59,31 @@ pub struct Kernel {
     pub beta: Vec<Vec<C>>,
     /// Largest ‖R_c − φ_c ψ_cᵀ‖ / ‖R_c‖ (max-norms): how rank-one the residues are.
     pub rank1_residual: f64,
-    /// Output map, rows of 8 (7 coordinates + padding, so the inner loop vectorises):
-    /// row 2c = w Re φ_c, row 2c+1 = −w Im φ_c, so that q = Σ_c row₂c·Re η + row₂c₊₁·Im η.
-    out: Vec<[f64; 8]>,
+    /// Output maps, channel-padded for the time loop (see [`Maps`]).
+    maps: Box<Maps>,
+}
+
+/// Channels the time loop handles (2N = 14 roots at most, rounded up to a multiple
+/// of 8): states, λ and input weights are stored channel-padded with zeros.
+const LANES: usize = 16;
+
+/// Output maps of the time loop, rows per channel c (zero for padding channels), with
+/// a_k = w_c φ_c λ_c^k: `q[0][c][j]` = Re a_0j and `q[1][c][j]` = −Im a_0j (7 coordinates
+/// and a zero, so the inner loop vectorises), so that q = Σ_c q[0][c]·Re η_c plus
+/// q[1][c]·Im η_c; `all[0][c][7k + j]` = Re a_kj, `all[1][c][7k + j]` = −Im a_kj for
+/// k = 0, 1, 2 (21 values and a zero): q and the η-parts of q̇ and q̈ in one pass.
+#[derive(Debug, Clone, PartialEq)]
+struct Maps {
+    q: [[[f64; 8]; LANES]; 2],
+    all: [[[f64; 22]; LANES]; 2],
 }
 
 impl Kernel {
     /// Builds the channels from residue matrices of P⁻¹: `res[c]` is R_c (row-major,
     /// `res[c][j*7+i]`) at root `lambda[c]` with weight `weight[c]`; `gk`, `gb` per tyre.
+    ///
+    /// # Panics
+    /// If there are more than 16 channels (a 7-DOF model has 14 roots).
     #[must_use]
     pub fn new(
         lambda: Vec<C>,
@@ -65,6 +92,11 @@ impl Kernel {
         gk: &[[f64; N]],
         gb: &[[f64; N]],
     ) -> Kernel {
+        assert!(
+            lambda.len() <= LANES,
+            "{} channels, at most {LANES}",
+            lambda.len()
+        );
         let mut phi = Vec::with_capacity(lambda.len());
         let mut psi = Vec::with_capacity(lambda.len());
         let mut rank1 = 0.0f64;
@@ -100,16 +132,19 @@ impl Kernel {
                     .collect()
             })
             .collect();
-        let mut out = Vec::with_capacity(2 * phi.len());
-        for (f, &w) in phi.iter().zip(&weight) {
-            let mut re = [0.0; 8];
-            let mut im = [0.0; 8];
+        let mut maps = Box::new(Maps {
+            q: [[[0.0; 8]; LANES]; 2],
+            all: [[[0.0; 22]; LANES]; 2],
+        });
+        for (c, ((f, &w), &l)) in phi.iter().zip(&weight).zip(&lambda).enumerate() {
             for j in 0..N {
-                re[j] = w * f[j].re;
-                im[j] = -w * f[j].im;
+                let mut a = w * f[j];
+                (maps.q[0][c][j], maps.q[1][c][j]) = (a.re, -a.im);
+                for k in 0..3 {
+                    (maps.all[0][c][N * k + j], maps.all[1][c][N * k + j]) = (a.re, -a.im);
+                    a *= l;
+                }
             }
-            out.push(re);
-            out.push(im);
         }
         Kernel {
             lambda,
@@ -117,21 +152,52 @@ impl Kernel {
             phi,
             beta,
             rank1_residual: rank1,
-            out,
+            maps,
         }
     }
+}
 
-    /// q (or q̇, q̈ for the corresponding state) from channel states.
-    #[inline]
-    fn output(&self, eta: &[C], q: &mut [f64; N]) {
-        let mut acc = [0.0; 8];
-        for (e, rows) in eta.iter().zip(self.out.chunks_exact(2)) {
-            let (re, im) = (&rows[0], &rows[1]);
-            for j in 0..8 {
-                acc[j] += re[j] * e.re + im[j] * e.im;
-            }
+/// Σ_c re[c]·x[c] + im[c]·y[c] over the first P channels (one output map).
+#[inline(always)]
+fn map<const P: usize>(
+    re: &[[f64; 8]; LANES],
+    im: &[[f64; 8]; LANES],
+    x: &[f64; P],
+    y: &[f64; P],
+) -> [f64; N] {
+    let mut acc = [0.0; 8];
+    for c in 0..P {
+        for j in 0..8 {
+            acc[j] += re[c][j] * x[c] + im[c][j] * y[c];
         }
-        q.copy_from_slice(&acc[..N]);
+    }
+    std::array::from_fn(|j| acc[j])
+}
+
+/// q and the η-parts of q̇, q̈ at once (the `all` rows of [`Maps`]).
+#[inline(always)]
+fn map_all<const P: usize>(
+    re: &[[f64; 22]; LANES],
+    im: &[[f64; 22]; LANES],
+    x: &[f64; P],
+    y: &[f64; P],
+) -> [f64; 22] {
+    let mut acc = [0.0; 22];
+    for c in 0..P {
+        for j in 0..22 {
+            acc[j] += re[c][j] * x[c] + im[c][j] * y[c];
+        }
+    }
+    acc
+}
+
+/// (x, y) ← (a, b)·(x, y) lane by lane (complex product, split real/imaginary parts).
+#[inline(always)]
+fn cmul<const P: usize>(x: &mut [f64; P], y: &mut [f64; P], a: &[f64; P], b: &[f64; P]) {
+    for c in 0..P {
+        let (u, v) = (x[c], y[c]);
+        x[c] = a[c] * u - b[c] * v;
+        y[c] = a[c] * v + b[c] * u;
     }
 }
 
@@ -180,24 +246,34 @@ const REL_TOL: f64 = 1e-13;
 /// … or when |K15 − G7| ≤ ABS_TOL · max|h_w| · (b − a).
 const ABS_TOL: f64 = 1e-14;
 
-struct ExpTable {
+/// Cached exponentials of one half-length, channel-padded (zeros past the channels).
+struct ExpTable<const P: usize> {
     half: f64,
-    /// e^{λ_c·half·(1 − x_g)} at `[c*15 + g]`.
-    node: Vec<C>,
+    /// e^{λ_c·half·(1 − x_g)}: real parts at `[g][c]`.
+    re: [[f64; P]; 15],
+    /// … and imaginary parts.
+    im: [[f64; P]; 15],
     /// e^{λ_c·2·half}.
-    full: Vec<C>,
+    full_re: [f64; P],
+    full_im: [f64; P],
 }
 
-/// Workspace for one response evaluation.
-struct Work<'a> {
-    kernel: &'a Kernel,
+/// Workspace for one response evaluation, over `P` padded channels.
+struct Work<'a, const P: usize> {
     passage: &'a Passage,
+    /// λ_c, real and imaginary parts, zero past the channels.
+    lr: [f64; P],
+    li: [f64; P],
+    /// Number of channels.
+    nc: usize,
+    /// Per excitation group, the tyre whose excitation it integrates.
+    rep: Vec<usize>,
     nodes: [(f64, f64, f64); 15],
-    tables: Vec<ExpTable>,
+    tables: Vec<ExpTable<P>>,
     unconverged: usize,
     /// Gauss–Kronrod pieces still allowed ([`MAX_PIECES`] at the start).
     budget: usize,
-    /// Per tyre, an estimate of max |h| over its support (m).
+    /// Per excitation group, an estimate of max |h| over its support (m).
     hscale: Vec<f64>,
 }
 
@@ -214,83 +290,106 @@ fn exp_small(x: C) -> C {
     1.0 + x * (1.0 + 0.5 * x)
 }
 
-impl Work<'_> {
+impl<const P: usize> Work<'_, P> {
+    fn lambda(&self, c: usize) -> C {
+        C::new(self.lr[c], self.li[c])
+    }
+
     /// Index of a table for a length within [`close`] of `half`, and δ = half − its half.
     fn table(&mut self, half: f64) -> (usize, f64) {
         if let Some(k) = self.tables.iter().position(|t| close(t.half, half)) {
             return (k, half - self.tables[k].half);
         }
-        let nc = self.kernel.lambda.len();
-        let mut node = Vec::with_capacity(nc * 15);
-        let mut full = Vec::with_capacity(nc);
-        for &l in &self.kernel.lambda {
-            for &(x, _, _) in &self.nodes {
-                node.push((l * (half * (1.0 - x))).exp());
+        let mut t = ExpTable {
+            half,
+            re: [[0.0; P]; 15],
+            im: [[0.0; P]; 15],
+            full_re: [0.0; P],
+            full_im: [0.0; P],
+        };
+        for c in 0..self.nc {
+            let l = self.lambda(c);
+            for (g, &(x, _, _)) in self.nodes.iter().enumerate() {
+                let e = (l * (half * (1.0 - x))).exp();
+                (t.re[g][c], t.im[g][c]) = (e.re, e.im);
             }
-            full.push((l * (2.0 * half)).exp());
+            let e = (l * (2.0 * half)).exp();
+            (t.full_re[c], t.full_im[c]) = (e.re, e.im);
         }
         if self.tables.len() >= 16 {
             self.tables.remove(0);
         }
-        self.tables.push(ExpTable { half, node, full });
+        self.tables.push(t);
         (self.tables.len() - 1, 0.0)
     }
 
-    /// ∫_a^b e^{λ_c(b−τ)} h_w(τ) dτ for every channel, added into `out` (after `out` is
-    /// multiplied by e^{λ_c(b−a)}: `out` holds the integral from an earlier start).
-    fn integrate(&mut self, w: usize, a: f64, b: f64, depth: u32, out: &mut [C]) {
-        let nc = self.kernel.lambda.len();
+    /// ∫_a^b e^{λ_c(b−τ)} h_g(τ) dτ for every channel, added into (`or`, `oi`) (after
+    /// they are multiplied by e^{λ_c(b−a)}: they hold the integral from an earlier start).
+    fn integrate(
+        &mut self,
+        g: usize,
+        a: f64,
+        b: f64,
+        depth: u32,
+        or: &mut [f64; P],
+        oi: &mut [f64; P],
+    ) {
+        let w = self.rep[g];
         let half = 0.5 * (b - a);
         let mid = 0.5 * (a + b);
         let mut hk = [0.0; 15];
         let mut hk1 = [0.0; 15];
-        let mut hg = [0.0; 15];
+        let mut hd = [0.0; 15];
         let mut abs = 0.0;
-        for (g, &(x, wk, wg)) in self.nodes.iter().enumerate() {
+        for (q, &(x, wk, wg)) in self.nodes.iter().enumerate() {
             let h = self.passage.excitation(w, mid + half * x).h;
-            hk[g] = wk * h * half;
-            hk1[g] = hk[g] * (1.0 - x);
-            hg[g] = wg * h * half;
-            abs += (wk * h * half).abs();
+            hk[q] = wk * h * half;
+            hk1[q] = hk[q] * (1.0 - x);
+            hd[q] = (wk - wg) * h * half;
+            abs += hk[q].abs();
         }
         let (ti, delta) = self.table(half);
-        let mut err = 0.0f64;
-        let mut kv = [C::new(0.0, 0.0); 32];
-        let many = nc > kv.len();
-        let mut kvec = if many {
-            vec![C::new(0.0, 0.0); nc]
-        } else {
-            Vec::new()
-        };
-        {
-            let t = &self.tables[ti];
-            for c in 0..nc {
-                let e = &t.node[c * 15..c * 15 + 15];
-                let (mut k, mut k1, mut g) = (C::new(0.0, 0.0), C::new(0.0, 0.0), C::new(0.0, 0.0));
-                for q in 0..15 {
-                    k += e[q] * hk[q];
-                    k1 += e[q] * hk1[q];
-                    g += e[q] * hg[q];
-                }
-                // |re| + |im| (≤ √2 × the modulus): as good a test and no hypot.
-                err = err.max((k - g).l1_norm());
-                // First-order correction of the kernel for the table's length offset δ:
-                // e^{λ(half+δ)(1−x)} = e^{λ half (1−x)}(1 + λδ(1−x) + O((λδ)²)).
-                let k = if delta != 0.0 {
-                    k + self.kernel.lambda[c] * delta * k1
-                } else {
-                    k
-                };
-                if many {
-                    kvec[c] = k;
-                } else {
-                    kv[c] = k;
+        let t = &self.tables[ti];
+        // K15 (kr, ki), its first moment in (1 − x) for the length offset δ, and
+        // K15 − G7 (dr, di), each for all channels at once.
+        let (mut kr, mut ki) = ([0.0; P], [0.0; P]);
+        let (mut k1r, mut k1i) = ([0.0; P], [0.0; P]);
+        let (mut dr, mut di) = ([0.0; P], [0.0; P]);
+        if delta == 0.0 {
+            for q in 0..15 {
+                let (er, ei) = (&t.re[q], &t.im[q]);
+                for c in 0..P {
+                    kr[c] += er[c] * hk[q];
+                    ki[c] += ei[c] * hk[q];
+                    dr[c] += er[c] * hd[q];
+                    di[c] += ei[c] * hd[q];
                 }
             }
+        } else {
+            for q in 0..15 {
+                let (er, ei) = (&t.re[q], &t.im[q]);
+                for c in 0..P {
+                    kr[c] += er[c] * hk[q];
+                    ki[c] += ei[c] * hk[q];
+                    k1r[c] += er[c] * hk1[q];
+                    k1i[c] += ei[c] * hk1[q];
+                    dr[c] += er[c] * hd[q];
+                    di[c] += ei[c] * hd[q];
+                }
+            }
+            // First-order correction of the kernel for the table's length offset δ:
+            // e^{λ(half+δ)(1−x)} = e^{λ half (1−x)}(1 + λδ(1−x) + O((λδ)²)).
+            for c in 0..P {
+                let (ar, ai) = (self.lr[c] * delta, self.li[c] * delta);
+                kr[c] += ar * k1r[c] - ai * k1i[c];
+                ki[c] += ar * k1i[c] + ai * k1r[c];
+            }
         }
+        // |re| + |im| (≤ √2 × the modulus): as good a test and no hypot.
+        let err = (0..P).fold(0.0f64, |m, c| m.max(dr[c].abs() + di[c].abs()));
         // Relative to the piece's ∫|h|, with a floor at round-off of h itself (h is
         // computed with an absolute error ~ε·R near an obstacle's edge, where h → 0).
-        let tol = REL_TOL * abs + ABS_TOL * self.hscale[w] * (b - a);
+        let tol = REL_TOL * abs + ABS_TOL * self.hscale[g] * (b - a);
         self.budget = self.budget.saturating_sub(1);
         if err <= tol
             || depth >= MAX_DEPTH
@@ -300,20 +399,87 @@ impl Work<'_> {
             if err > tol {
                 self.unconverged += 1;
             }
-            let t = &self.tables[ti];
-            for c in 0..nc {
-                let k = if many { kvec[c] } else { kv[c] };
-                let full = if delta != 0.0 {
-                    t.full[c] * exp_small(self.kernel.lambda[c] * (2.0 * delta))
-                } else {
-                    t.full[c]
-                };
-                out[c] = out[c] * full + k;
+            let (mut fr, mut fi) = (t.full_re, t.full_im);
+            if delta != 0.0 {
+                for c in 0..self.nc {
+                    let f = C::new(fr[c], fi[c]) * exp_small(self.lambda(c) * (2.0 * delta));
+                    (fr[c], fi[c]) = (f.re, f.im);
+                }
+            }
+            cmul(or, oi, &fr, &fi);
+            for c in 0..P {
+                or[c] += kr[c];
+                oi[c] += ki[c];
             }
             return;
         }
-        self.integrate(w, a, mid, depth + 1, out);
-        self.integrate(w, mid, b, depth + 1, out);
+        self.integrate(g, a, mid, depth + 1, or, oi);
+        self.integrate(g, mid, b, depth + 1, or, oi);
+    }
+}
+
+/// Decay factors e^{λ_c·dt} per distinct step dt, in a small direct-mapped cache
+/// keyed by the exact bits of dt: a uniform grid t_n = n·Δ has steps that differ by a
+/// few ulp of t and take a dozen distinct values, which alternate from step to step.
+struct Decay<const P: usize> {
+    lr: [f64; P],
+    li: [f64; P],
+    nc: usize,
+    /// The step of the last full exponential and its factors; other steps within
+    /// [`close`] of it get a Taylor correction in λ·(dt − base).
+    base: f64,
+    base_re: [f64; P],
+    base_im: [f64; P],
+    keys: [u64; 16],
+    re: [[f64; P]; 16],
+    im: [[f64; P]; 16],
+}
+
+impl<const P: usize> Decay<P> {
+    fn new(lr: [f64; P], li: [f64; P], nc: usize) -> Self {
+        Decay {
+            lr,
+            li,
+            nc,
+            base: f64::NAN,
+            base_re: [0.0; P],
+            base_im: [0.0; P],
+            // NaN bits: never a step (steps are finite).
+            keys: [f64::NAN.to_bits(); 16],
+            re: [[0.0; P]; 16],
+            im: [[0.0; P]; 16],
+        }
+    }
+
+    /// The factors for a step dt > 0.
+    #[inline]
+    fn get(&mut self, dt: f64) -> (&[f64; P], &[f64; P]) {
+        let bits = dt.to_bits();
+        let s = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 60) as usize;
+        if self.keys[s] != bits {
+            self.fill(s, dt);
+        }
+        (&self.re[s], &self.im[s])
+    }
+
+    #[cold]
+    fn fill(&mut self, s: usize, dt: f64) {
+        if !close(dt, self.base) {
+            self.base = dt;
+            for c in 0..self.nc {
+                let e = (C::new(self.lr[c], self.li[c]) * dt).exp();
+                (self.base_re[c], self.base_im[c]) = (e.re, e.im);
+            }
+        }
+        let delta = dt - self.base;
+        for c in 0..self.nc {
+            let mut e = C::new(self.base_re[c], self.base_im[c]);
+            if delta != 0.0 {
+                e *= exp_small(C::new(self.lr[c], self.li[c]) * delta);
+            }
+            (self.re[s][c], self.im[s][c]) = (e.re, e.im);
+        }
+        self.keys[s] = dt.to_bits();
     }
 }
 
@@ -393,16 +559,71 @@ pub fn response(
             return Err(Linear7Error::NotAtRest { tyre: w, h });
         }
     }
+    // Exactly 7 channels when every mode is underdamped; 7..14 otherwise.
+    Ok(match kernel.lambda.len() {
+        0..=7 => run::<7>(kernel, passage, times, derivatives),
+        8 => run::<8>(kernel, passage, times, derivatives),
+        9 | 10 => run::<10>(kernel, passage, times, derivatives),
+        11 | 12 => run::<12>(kernel, passage, times, derivatives),
+        13 | 14 => run::<14>(kernel, passage, times, derivatives),
+        _ => run::<16>(kernel, passage, times, derivatives),
+    })
+}
+
+/// The time loop over `P ≥ nc` padded channels (inputs checked by [`response`]).
+fn run<const P: usize>(
+    kernel: &Kernel,
+    passage: &Passage,
+    times: &[f64],
+    derivatives: bool,
+) -> Response {
+    let nw = kernel.beta.len();
     let nc = kernel.lambda.len();
-    let pcs: Vec<Vec<(f64, f64)>> = (0..nw).map(|w| pieces(passage, w)).collect();
-    let mut work = Work {
-        kernel,
+    // Tyres with identical excitation (a rear twin under profiles that span it) share
+    // one quadrature, with their input weights summed.
+    let mut rep: Vec<usize> = Vec::new();
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    for w in 0..nw {
+        match rep.iter().position(|&r| passage.same_excitation(r, w)) {
+            Some(g) => members[g].push(w),
+            None => {
+                rep.push(w);
+                members.push(vec![w]);
+            }
+        }
+    }
+    let ng = rep.len();
+    let mut br = vec![[0.0; P]; ng];
+    let mut bi = vec![[0.0; P]; ng];
+    for (g, m) in members.iter().enumerate() {
+        for &w in m {
+            for c in 0..nc {
+                br[g][c] += kernel.beta[w][c].re;
+                bi[g][c] += kernel.beta[w][c].im;
+            }
+        }
+    }
+    let mut lr = [0.0; P];
+    let mut li = [0.0; P];
+    for (c, l) in kernel.lambda.iter().enumerate() {
+        (lr[c], li[c]) = (l.re, l.im);
+    }
+    let pcs: Vec<Vec<(f64, f64)>> = rep.iter().map(|&w| pieces(passage, w)).collect();
+    let mut work = Work::<P> {
         passage,
+        lr,
+        li,
+        nc,
+        hscale: rep
+            .iter()
+            .zip(&pcs)
+            .map(|(&w, p)| height_scale(passage, w, p))
+            .collect(),
+        rep,
         nodes: quadrature::nodes(),
         tables: Vec::new(),
         unconverged: 0,
         budget: MAX_PIECES,
-        hscale: (0..nw).map(|w| height_scale(passage, w, &pcs[w])).collect(),
     };
     let ns = times.len();
     let mut resp = Response {
@@ -413,60 +634,67 @@ pub fn response(
         excitation: vec![Vec::new(); nw],
         unconverged: 0,
     };
-    let mut eta = vec![C::new(0.0, 0.0); nc];
-    let mut acc = vec![C::new(0.0, 0.0); nc];
-    let mut u = vec![C::new(0.0, 0.0); nc];
-    let mut v = vec![C::new(0.0, 0.0); nc];
-    let mut tmp = vec![C::new(0.0, 0.0); nc];
-    let mut decay_dt = f64::NAN;
-    let mut decay = vec![C::new(1.0, 0.0); nc];
-    let mut jitter = f64::NAN;
-    let mut jittered = vec![C::new(1.0, 0.0); nc];
-    let mut cursor = vec![0usize; nw];
+    let m = &*kernel.maps;
+    let mut decay = Decay::<P>::new(lr, li, nc);
+    // η_c, real and imaginary parts.
+    let (mut er, mut ei) = ([0.0; P], [0.0; P]);
+    let mut cursor = vec![0usize; ng];
     let mut t_prev = 0.0;
-    for (n, &t) in times.iter().enumerate() {
+    let mut n = 0;
+    while n < ns {
+        // Free decay up to the next piece of any group: no integral, h = ḣ = 0.
+        let next = (0..ng)
+            .filter_map(|g| pcs[g].get(cursor[g]).map(|p| p.0))
+            .fold(f64::INFINITY, f64::min);
+        let end = n + times[n..].partition_point(|&t| t < next);
+        for &t in &times[n..end] {
+            let dt = t - t_prev;
+            if dt > 0.0 {
+                let (dr, di) = decay.get(dt);
+                cmul(&mut er, &mut ei, dr, di);
+            }
+            if derivatives {
+                let a = map_all(&m.all[0], &m.all[1], &er, &ei);
+                resp.q.push(std::array::from_fn(|j| a[j]));
+                resp.qd.push(std::array::from_fn(|j| a[N + j]));
+                resp.qdd.push(std::array::from_fn(|j| a[2 * N + j]));
+            } else {
+                resp.q.push(map(&m.q[0], &m.q[1], &er, &ei));
+            }
+            t_prev = t;
+        }
+        if end == ns {
+            break;
+        }
+        // A sample whose interval meets a piece, or that lies on a support.
+        n = end;
+        let t = times[n];
         let dt = t - t_prev;
         if dt > 0.0 {
-            if !close(dt, decay_dt) {
-                decay_dt = dt;
-                jitter = f64::NAN;
-                for c in 0..nc {
-                    decay[c] = (kernel.lambda[c] * dt).exp();
-                }
-            }
-            let delta = dt - decay_dt;
-            if delta != 0.0 {
-                // Grid jitter takes few distinct values: cache the corrected factors.
-                if delta != jitter {
-                    jitter = delta;
-                    for c in 0..nc {
-                        jittered[c] = decay[c] * exp_small(kernel.lambda[c] * delta);
-                    }
-                }
-                for c in 0..nc {
-                    eta[c] *= jittered[c];
-                }
-            } else {
-                for c in 0..nc {
-                    eta[c] *= decay[c];
-                }
-            }
-            for w in 0..nw {
-                let p = &pcs[w];
-                let mut k = cursor[w];
+            let (dr, di) = decay.get(dt);
+            cmul(&mut er, &mut ei, dr, di);
+            for g in 0..ng {
+                let p = &pcs[g];
+                let mut k = cursor[g];
                 while k < p.len() && p[k].0 < t {
                     let lo = p[k].0.max(t_prev);
                     let hi = p[k].1.min(t);
                     if hi > lo {
-                        acc.iter_mut().for_each(|a| *a = C::new(0.0, 0.0));
-                        work.integrate(w, lo, hi, 0, &mut acc);
-                        for c in 0..nc {
-                            let f = if hi < t {
-                                (kernel.lambda[c] * (t - hi)).exp()
-                            } else {
-                                C::new(1.0, 0.0)
-                            };
-                            eta[c] += kernel.beta[w][c] * acc[c] * f;
+                        let (mut ar, mut ai) = ([0.0; P], [0.0; P]);
+                        work.integrate(g, lo, hi, 0, &mut ar, &mut ai);
+                        // β·∫, then carried from hi to t.
+                        cmul(&mut ar, &mut ai, &br[g], &bi[g]);
+                        if hi < t {
+                            let (mut fr, mut fi) = ([0.0; P], [0.0; P]);
+                            for c in 0..nc {
+                                let f = (kernel.lambda[c] * (t - hi)).exp();
+                                (fr[c], fi[c]) = (f.re, f.im);
+                            }
+                            cmul(&mut ar, &mut ai, &fr, &fi);
+                        }
+                        for c in 0..P {
+                            er[c] += ar[c];
+                            ei[c] += ai[c];
                         }
                     }
                     if p[k].1 <= t {
@@ -475,43 +703,48 @@ pub fn response(
                         break;
                     }
                 }
-                cursor[w] = k;
+                cursor[g] = k;
             }
         }
-        let mut q = [0.0; N];
-        kernel.output(&eta, &mut q);
-        resp.q.push(q);
-        if derivatives {
-            u.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
-            v.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
-        }
-        for w in 0..nw {
-            let k = cursor[w];
-            if k < pcs[w].len() && pcs[w][k].0 <= t && t <= pcs[w][k].1 {
-                let e = passage.excitation(w, t);
-                resp.excitation[w].push((n, e.h, e.hd));
+        resp.q.push(map(&m.q[0], &m.q[1], &er, &ei));
+        // u_c = Σ_w β_cw h_w(t), v_c = Σ_w β_cw ḣ_w(t).
+        let (mut ur, mut ui, mut vr, mut vi) = ([0.0; P], [0.0; P], [0.0; P], [0.0; P]);
+        for g in 0..ng {
+            let k = cursor[g];
+            if k < pcs[g].len() && pcs[g][k].0 <= t && t <= pcs[g][k].1 {
+                let e = passage.excitation(work.rep[g], t);
+                for &w in &members[g] {
+                    resp.excitation[w].push((n, e.h, e.hd));
+                }
                 if derivatives {
-                    for c in 0..nc {
-                        u[c] += kernel.beta[w][c] * e.h;
-                        v[c] += kernel.beta[w][c] * e.hd;
+                    for c in 0..P {
+                        ur[c] += br[g][c] * e.h;
+                        ui[c] += bi[g][c] * e.h;
+                        vr[c] += br[g][c] * e.hd;
+                        vi[c] += bi[g][c] * e.hd;
                     }
                 }
             }
         }
         if derivatives {
-            for c in 0..nc {
-                tmp[c] = kernel.lambda[c] * eta[c] + u[c];
+            // λη + u, then λ(λη + u) + v.
+            let (mut xr, mut xi) = (er, ei);
+            cmul(&mut xr, &mut xi, &lr, &li);
+            for c in 0..P {
+                xr[c] += ur[c];
+                xi[c] += ui[c];
             }
-            kernel.output(&tmp, &mut q);
-            resp.qd.push(q);
-            for c in 0..nc {
-                tmp[c] = kernel.lambda[c] * tmp[c] + v[c];
+            resp.qd.push(map(&m.q[0], &m.q[1], &xr, &xi));
+            cmul(&mut xr, &mut xi, &lr, &li);
+            for c in 0..P {
+                xr[c] += vr[c];
+                xi[c] += vi[c];
             }
-            kernel.output(&tmp, &mut q);
-            resp.qdd.push(q);
+            resp.qdd.push(map(&m.q[0], &m.q[1], &xr, &xi));
         }
         t_prev = t;
+        n += 1;
     }
     resp.unconverged = work.unconverged;
-    Ok(resp)
+    resp
 }
