@@ -25,7 +25,7 @@
 use nalgebra::DMatrix;
 
 use crate::model::{Attach, Model, NONE};
-use crate::spatial::{M3, Spatial, SpatialInertia, V3, rot_axis};
+use crate::spatial::{M3, Spatial, SpatialInertia, V3};
 use crate::spec::Freedom;
 
 /// Preallocated buffers for the recursions of one model. Create it with
@@ -62,6 +62,8 @@ pub struct Workspace {
     /// one contiguous `axpy`.
     anc: Vec<usize>,
     anc_start: Vec<usize>,
+    /// Per joint (= child body), what kinematics may skip.
+    shape: Vec<Shape>,
 }
 
 impl Workspace {
@@ -81,7 +83,18 @@ impl Workspace {
         }
         anc_start.push(anc.len());
         let nl = anc.len();
+        let shape = model
+            .joints
+            .iter()
+            .zip(&model.bodies)
+            .map(|(j, body)| Shape {
+                rot_p_identity: j.rot_p == M3::identity(),
+                rot_c_identity: j.rot_c == M3::identity(),
+                diagonal: (0..3).all(|r| (0..3).all(|c| r == c || body.inertia[(r, c)] == 0.0)),
+            })
+            .collect();
         Workspace {
+            shape,
             anc,
             anc_start,
             rot: vec![M3::identity(); nb],
@@ -103,45 +116,54 @@ impl Workspace {
     /// of every body for coordinates `q` and rates `qd`. Clears the external forces.
     pub fn kinematics(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
         for (b, joint) in model.joints.iter().enumerate() {
-            let (rp, pp, vp) = if joint.parent == NONE {
-                (M3::identity(), V3::zeros(), Spatial::ZERO)
+            let shape = self.shape[b];
+            let (mut r, mut o, mut v) = if joint.parent == NONE {
+                (joint.rot_p, joint.pos_p, Spatial::ZERO)
             } else {
+                let rp = self.rot[joint.parent];
+                let r = if shape.rot_p_identity {
+                    rp
+                } else {
+                    rp * joint.rot_p
+                };
                 (
-                    self.rot[joint.parent],
-                    self.pos[joint.parent],
+                    r,
+                    self.pos[joint.parent] + rp * joint.pos_p,
                     self.vel[joint.parent],
                 )
             };
-            let mut r = rp * joint.rot_p;
-            let mut o = pp + rp * joint.pos_p;
-            let mut v = vp;
             for k in joint.dof_start..joint.dof_start + joint.ndof {
-                let s = match model.dofs[k].freedom {
+                let qdk = qd[k];
+                match model.dofs[k].freedom {
                     Freedom::Translation(a) => {
                         let u: V3 = r.column(a).into();
-                        let s = Spatial::new(V3::zeros(), u);
                         o += u * q[k];
-                        s
+                        // S = (0, u): v × S = (0, ω × u), and S q̇ changes v_O only.
+                        self.s[k] = Spatial::new(V3::zeros(), u);
+                        self.c[k] = Spatial::new(V3::zeros(), v.ang.cross(&u) * qdk);
+                        v.lin += u * qdk;
                     }
                     Freedom::Rotation(a) => {
                         let u: V3 = r.column(a).into();
                         let s = Spatial::new(u, o.cross(&u));
-                        r *= rot_axis(a, q[k]);
-                        s
+                        self.s[k] = s;
+                        self.c[k] = v.cross_motion(&s).scale(qdk);
+                        v += s.scale(qdk);
+                        rotate_columns(&mut r, a, q[k]);
                     }
-                };
-                self.s[k] = s;
-                self.c[k] = v.cross_motion(&s).scale(qd[k]);
-                v += s.scale(qd[k]);
+                }
             }
-            let rc = r * joint.rot_c.transpose();
+            let rc = if shape.rot_c_identity {
+                r
+            } else {
+                r * joint.rot_c.transpose()
+            };
             self.rot[b] = rc;
             self.pos[b] = o - rc * joint.pos_c;
             self.vel[b] = v;
             let body = &model.bodies[b];
             let c = self.pos[b] + rc * body.com;
-            let ic = rc * body.inertia * rc.transpose();
-            self.inertia[b] = SpatialInertia::from_body(body.mass, &c, &ic);
+            self.inertia[b] = world_inertia(body.mass, &c, &rc, &body.inertia, shape.diagonal);
             self.fext[b] = Spatial::ZERO;
         }
     }
@@ -407,4 +429,61 @@ impl Workspace {
     pub fn body_spatial_velocity(&self, b: usize) -> Spatial {
         self.vel[b]
     }
+}
+
+/// Per-joint facts that let [`Workspace::kinematics`] skip exact no-ops.
+#[derive(Debug, Clone, Copy)]
+struct Shape {
+    /// The joint frame on the parent has the parent's axes.
+    rot_p_identity: bool,
+    /// The joint frame on the child has the child's axes.
+    rot_c_identity: bool,
+    /// The child's inertia tensor is diagonal in its body axes.
+    diagonal: bool,
+}
+
+/// `r ← r · R_a(angle)`. A rotation about frame axis `a` mixes only the two
+/// other columns of `r` (12 flops instead of a 3×3 product, same values: the
+/// product's other terms are exact zeros).
+#[inline]
+fn rotate_columns(r: &mut M3, a: usize, angle: f64) {
+    let (s, c) = angle.sin_cos();
+    // R_a maps e_i to c e_i + s e_j and e_j to −s e_i + c e_j, (i, j, a) cyclic.
+    let (i, j) = ((a + 1) % 3, (a + 2) % 3);
+    let ri: V3 = r.column(i).into();
+    let rj: V3 = r.column(j).into();
+    r.set_column(i, &(ri * c + rj * s));
+    r.set_column(j, &(rj * c - ri * s));
+}
+
+/// Spatial inertia about O of a body of mass `m`, centre of mass `c` (world)
+/// and body-axes inertia `ib` about c, rotated by `r` (body → world):
+/// `I_O = r ib rᵀ + m (|c|² 1 − c cᵀ)` without the general 3×3 products:
+/// `r ib` as scaled columns when `ib` is diagonal, and the same values as
+/// [`SpatialInertia::from_body`] of `r ib rᵀ`.
+#[inline]
+fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialInertia {
+    let ri = if diagonal {
+        let mut ri = *r;
+        for k in 0..3 {
+            let d = ib[(k, k)];
+            ri.column_mut(k).scale_mut(d);
+        }
+        ri
+    } else {
+        r * ib
+    };
+    let cc = c.dot(c);
+    // Every entry in the product's own operation order: `r ib rᵀ` rounds to a
+    // matrix that is symmetric only to round-off, and the recursions see it as is.
+    let io = M3::from_fn(|row, col| {
+        let ic =
+            ri[(row, 0)] * r[(col, 0)] + ri[(row, 1)] * r[(col, 1)] + ri[(row, 2)] * r[(col, 2)];
+        if row == col {
+            ic + (cc - c[row] * c[col]) * m
+        } else {
+            ic - c[row] * c[col] * m
+        }
+    });
+    SpatialInertia { m, h: c * m, io }
 }
