@@ -154,7 +154,7 @@ pub fn trolleybus_history(tb: &trolleybus::Trolleybus, sc: &Scenario) -> Result<
 
 /// The 29-body model's modes about static equilibrium (free spins left out). The
 /// shape is named by the largest share of the mode's kinetic energy in the body's
-/// bounce, pitch and roll when that share is at least one half, else `unsprung`.
+/// bounce, pitch and roll when that share is at least one half, else `other` (an axle, wheel, rod, steering, seat or motor mode). Damped modes: |λ|/2π, ζ = −Re λ/|λ|, as for the 7-DOF model.
 pub fn nonlinear_modes(data: &trolleybus::VehicleData) -> Result<Vec<ModeRow>> {
     trolleybus_modes(&trolleybus_model(data, trolleybus::Variant::Nonlinear)?)
 }
@@ -166,8 +166,10 @@ pub fn trolleybus_modes(tb: &trolleybus::Trolleybus) -> Result<Vec<ModeRow>> {
         .iter()
         .map(|m| {
             let [z, th, ph] = m.body_share;
+            // Below half the kinetic energy in the sprung body: an axle, wheel,
+            // rod, steering, seat or motor mode ("other").
             let dominant = if z + th + ph < 0.5 {
-                "unsprung"
+                "other"
             } else if z >= th && z >= ph {
                 "z"
             } else if th >= ph {
@@ -175,15 +177,10 @@ pub fn trolleybus_modes(tb: &trolleybus::Trolleybus) -> Result<Vec<ModeRow>> {
             } else {
                 "phi"
             };
-            let zeta = m.damping_ratio;
             ModeRow {
                 frequency_hz: m.frequency,
-                damped_hz: if zeta < 1.0 {
-                    m.frequency * (1.0 - zeta * zeta).sqrt()
-                } else {
-                    0.0
-                },
-                damping_ratio: zeta,
+                damped_hz: m.damped_frequency,
+                damping_ratio: m.damping_ratio,
                 dominant: dominant.to_string(),
             }
         })

@@ -110,9 +110,11 @@ impl Histories {
 /// One mode of the linearised model with its body-motion content.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyMode {
-    /// Undamped natural frequency (Hz).
+    /// Undamped natural frequency |λ|/2π (Hz).
     pub frequency: f64,
-    /// Damping ratio (–).
+    /// Damped frequency Im λ/2π (Hz); 0 for an overdamped (real) mode.
+    pub damped_frequency: f64,
+    /// Damping ratio −Re λ/|λ| (–).
     pub damping_ratio: f64,
     /// Share of the mode's kinetic energy (under M) in the sprung-mass bounce,
     /// pitch and roll: [z, θ, φ] of the car body's free joint.
@@ -830,12 +832,11 @@ impl Trolleybus {
         Ok((cp - 2.0 * c0 + cm) / (h * h))
     }
 
-    /// Modes of the model linearised about its static equilibrium, with their
-    /// sprung-mass content, sorted by frequency. Free spins are left out.
-    ///
-    /// # Errors
-    /// `mbs` linearisation errors.
-    pub fn modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
+    /// The linearisation about static equilibrium without the free wheel
+    /// spins, and the positions of the car body's z, θ, φ in it.
+    fn reduced_linearization(
+        &self,
+    ) -> Result<(mbs::Linearization, [Option<usize>; 3]), TrolleybusError> {
         let mut sys = System::flat(self.model.clone());
         let lin = mbs::linearize(&mut sys, &self.equilibrium.q)?;
         // Remove the free spins (zero stiffness, no coupling of interest).
@@ -849,27 +850,74 @@ impl Trolleybus {
             b: sub(&lin.b),
             k: sub(&lin.k),
         };
-        let (freqs, shapes) = seven::generalized_modes(&reduced.m, &reduced.k)?;
-        let zi = self.model.coordinate_index("car_body", 2);
-        let ti = self.model.coordinate_index("car_body", 4);
-        let pi = self.model.coordinate_index("car_body", 3);
         let pos = |c: Option<usize>| c.and_then(|c| keep.iter().position(|&k| k == c));
-        let (zi, ti, pi) = (pos(zi), pos(ti), pos(pi));
+        let body = [
+            pos(self.model.coordinate_index("car_body", 2)),
+            pos(self.model.coordinate_index("car_body", 4)),
+            pos(self.model.coordinate_index("car_body", 3)),
+        ];
+        Ok((reduced, body))
+    }
+
+    /// Modes of the damped model linearised about its static equilibrium
+    /// (eigenvalues λ of the state matrix of M q̈ + B q̇ + K q = 0), with their
+    /// sprung-mass content, sorted by undamped natural frequency |λ|/2π; one
+    /// entry per complex pair or real eigenvalue, free spins and rigid-body
+    /// (|λ| < 1e-3 Hz) modes left out.
+    ///
+    /// These are the modes to compare with `linear7`'s quadratic factors (also
+    /// |λ|/2π and −Re λ/|λ|). Damping cannot be left out here: each damper acts
+    /// through a 3 kg rod and its 1.5e6 N/m top eye, so without the damper the
+    /// rod is free on its eye (≈ 113 Hz) and the wheel hop loses the
+    /// damper-eye path (about 8.5 Hz undamped against ≈ 10.2 Hz with the
+    /// nonlinear dampers' tangent); see [`Self::undamped_modes`].
+    ///
+    /// # Errors
+    /// `mbs` linearisation errors.
+    pub fn modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
+        let (reduced, body) = self.reduced_linearization()?;
         let modal = mbs::modal_analysis(&reduced)?;
+        let mut out = Vec::new();
+        for m in modal.iter().filter(|m| m.frequency >= 1e-3) {
+            let v = &m.shape;
+            // Kinetic-energy share under M of the complex shape: Re(v̄_i (M v)_i) / Re(vᴴ M v).
+            let mv: Vec<nalgebra::Complex<f64>> = (0..v.len())
+                .map(|i| (0..v.len()).map(|j| v[j] * reduced.m[(i, j)]).sum())
+                .collect();
+            let part = |i: usize| (v[i].conj() * mv[i]).re;
+            let total: f64 = (0..v.len()).map(part).sum();
+            let share = |i: Option<usize>| i.map_or(0.0, |i| part(i) / total);
+            out.push(BodyMode {
+                frequency: m.frequency,
+                damped_frequency: m.damped_frequency,
+                damping_ratio: m.damping_ratio,
+                body_share: [share(body[0]), share(body[1]), share(body[2])],
+            });
+        }
+        Ok(out)
+    }
+
+    /// Undamped modes `K v = ω² M v` of the same linearisation (B left out),
+    /// sorted by frequency, with their sprung-mass content; `damped_frequency`
+    /// equals `frequency` and `damping_ratio` is 0. The counterpart of the
+    /// 7-DOF lumping's undamped modes ([`crate::seven::modes_7`]).
+    ///
+    /// # Errors
+    /// `mbs` linearisation errors.
+    pub fn undamped_modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
+        let (reduced, body) = self.reduced_linearization()?;
+        let (freqs, shapes) = seven::generalized_modes(&reduced.m, &reduced.k)?;
         let mut out = Vec::new();
         for (c, f) in freqs.iter().enumerate() {
             let v = shapes.column(c);
             let mv = &reduced.m * v;
             let total: f64 = v.dot(&mv);
             let share = |i: Option<usize>| i.map_or(0.0, |i| v[i] * mv[i] / total);
-            let zeta = modal
-                .iter()
-                .min_by(|a, b| (a.frequency - f).abs().total_cmp(&(b.frequency - f).abs()))
-                .map_or(0.0, |m| m.damping_ratio);
             out.push(BodyMode {
                 frequency: *f,
-                damping_ratio: zeta,
-                body_share: [share(zi), share(ti), share(pi)],
+                damped_frequency: *f,
+                damping_ratio: 0.0,
+                body_share: [share(body[0]), share(body[1]), share(body[2])],
             });
         }
         Ok(out)

@@ -100,7 +100,7 @@ fn linear_variant_keeps_the_nonlinear_equilibrium() {
 fn three_lowest_body_modes_match_the_7dof_model_within_5_percent() {
     let d = data();
     let lin = Trolleybus::build(&d, Variant::Linear).expect("linear");
-    let modes = lin.modes().expect("modes");
+    let modes = lin.undamped_modes().expect("modes");
     let p = seven::derive(&d).expect("derive").params;
     let (f7, v7) = seven::modes_7(&p).expect("7-DOF modes");
     // In the 7-DOF model the body modes are the three lowest; classify each by
@@ -261,5 +261,66 @@ fn every_variant_builds_and_linearises_only_its_element_class() {
         for ((n, _, f), (_, _, fv)) in nl.equilibrium().tyres.iter().zip(&tb.equilibrium().tyres) {
             assert!((f - fv).abs() < 1e-6 * f, "{v}: tyre {n}");
         }
+    }
+}
+
+#[test]
+fn damped_body_modes_match_linear7_within_5_percent() {
+    // The report's side-by-side table: the damped 47-DOF linear variant (state
+    // matrix eigenvalues) against linear7's quadratic factors of D(s) for the
+    // derived 7-DOF set, |λ|/2π and ζ = −Re λ/|λ| on both sides.
+    let d = data();
+    let lin = Trolleybus::build(&d, Variant::Linear).expect("linear");
+    let modes = lin.modes().expect("modes");
+    let p = trolleybus::derive_7dof(&d).expect("derive");
+    let m7 = linear7::Model::new(&p).expect("7-DOF model");
+    let mut seven = [f64::NAN; 3];
+    let mut seven_zeta = [f64::NAN; 3];
+    for m in m7.modes() {
+        let k = match m.dominant {
+            "z" => 0,
+            "theta" => 1,
+            "phi" => 2,
+            _ => continue,
+        };
+        if seven[k].is_nan() {
+            seven[k] = m.undamped_hz;
+            seven_zeta[k] = m.damping_ratio;
+        }
+    }
+    let mut tree = [f64::NAN; 3];
+    let mut tree_zeta = [f64::NAN; 3];
+    for m in &modes {
+        let (k, v) = m
+            .body_share
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(k, v)| (k, *v))
+            .expect("three shares");
+        if v > 0.3 && tree[k].is_nan() {
+            tree[k] = m.frequency;
+            tree_zeta[k] = m.damping_ratio;
+        }
+    }
+    eprintln!(
+        "damped body modes [bounce, pitch, roll]: 47-DOF {tree:?} ζ {tree_zeta:?}, 7-DOF {seven:?} ζ {seven_zeta:?}"
+    );
+    for k in 0..3 {
+        // Frequencies: the 5 % (measured ≤ 3.7 %, roll). Damping
+        // ratios: 5 % (measured ≤ 2.2 %); the tree's dampers act through the
+        // rod and top-eye bushing in series, which the lumping does not have.
+        assert!(
+            (tree[k] - seven[k]).abs() < 0.05 * seven[k],
+            "mode {k}: {} vs {}",
+            tree[k],
+            seven[k]
+        );
+        assert!(
+            (tree_zeta[k] - seven_zeta[k]).abs() < 0.05 * seven_zeta[k],
+            "mode {k}: ζ {} vs {}",
+            tree_zeta[k],
+            seven_zeta[k]
+        );
     }
 }
