@@ -62,6 +62,8 @@ pub struct Workspace {
     /// one contiguous `axpy`.
     anc: Vec<usize>,
     anc_start: Vec<usize>,
+    /// `anc_row[p] = anc_start[anc[p]]`: where the row of that ancestor starts.
+    anc_row: Vec<usize>,
     /// Per joint (= child body), what kinematics may skip.
     shape: Vec<Shape>,
 }
@@ -83,6 +85,11 @@ impl Workspace {
         }
         anc_start.push(anc.len());
         let nl = anc.len();
+        let anc_row: Vec<usize> = anc.iter().map(|&i| anc_start[i]).collect();
+        debug_assert!((0..n).all(|k| {
+            let (start, end) = (anc_start[k], anc_start[k + 1]);
+            (start..end).all(|p| anc_row[p] + (end - p - 1) == anc_start[anc[p] + 1] && anc[p] < k)
+        }));
         let shape = model
             .joints
             .iter()
@@ -94,6 +101,7 @@ impl Workspace {
             })
             .collect();
         Workspace {
+            anc_row,
             shape,
             anc,
             anc_start,
@@ -183,6 +191,9 @@ impl Workspace {
     pub(crate) fn frame(&self, a: &Attach) -> M3 {
         if a.body == NONE {
             a.rot
+        } else if a.rot == M3::identity() {
+            // Most markers keep their body's axes: skip the exact no-op product.
+            self.rot[a.body]
         } else {
             self.rot[a.body] * a.rot
         }
@@ -239,7 +250,10 @@ impl Workspace {
             let joint = &model.joints[b];
             let f = self.force[b];
             for k in joint.dof_start..joint.dof_start + joint.ndof {
-                tau[k] = self.s[k].dot(&f);
+                tau[k] = match model.dofs[k].freedom {
+                    Freedom::Translation(_) => self.s[k].lin.dot(&f.lin),
+                    Freedom::Rotation(_) => self.s[k].dot(&f),
+                };
             }
             if joint.parent != NONE {
                 self.force[joint.parent] += f;
@@ -260,8 +274,20 @@ impl Workspace {
             }
         }
         for k in 0..model.dofs.len() {
-            let f = self.comp[model.dofs[k].body].mul(&self.s[k]);
-            self.diag[k] = self.s[k].dot(&f);
+            let ic = &self.comp[model.dofs[k].body];
+            let s = &self.s[k];
+            // A translation has S = (0, u): I S and Sᵀ f lose their exact zero terms.
+            let (f, d) = match model.dofs[k].freedom {
+                Freedom::Translation(_) => {
+                    let f = Spatial::new(ic.h.cross(&s.lin), s.lin * ic.m);
+                    (f, s.lin.dot(&f.lin))
+                }
+                Freedom::Rotation(_) => {
+                    let f = ic.mul(s);
+                    (f, s.dot(&f))
+                }
+            };
+            self.diag[k] = d;
             let (start, end) = (self.anc_start[k], self.anc_start[k + 1]);
             for (l, &j) in self.low[start..end].iter_mut().zip(&self.anc[start..end]) {
                 *l = self.s[j].dot(&f);
@@ -292,10 +318,10 @@ impl Workspace {
                 *l *= inv;
             }
             let anc_k = &self.anc[start..end];
-            for (m, (&i, &lki)) in anc_k.iter().zip(row_k.iter()).enumerate() {
+            let rows = &self.anc_row[start..end];
+            for (m, ((&i, &si), &lki)) in anc_k.iter().zip(rows).zip(row_k.iter()).enumerate() {
                 self.diag[i] -= lki * lki;
                 // Row i of L spans i's ancestors, the tail of k's after i.
-                let si = self.anc_start[i];
                 let tail = &row_k[m + 1..];
                 let row_i = &mut before[si..si + tail.len()];
                 for (li, &lkj) in row_i.iter_mut().zip(tail) {
