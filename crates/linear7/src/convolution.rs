@@ -26,17 +26,20 @@
 //! The integral is zero outside the tyre's support (road flat): there the state is
 //! propagated in closed form (free decay), whatever the length of the gap. Inside the
 //! support the interval is cut at the road's breakpoints (where h, ḣ or ḧ jump) and each
-//! smooth piece is integrated by adaptive Gauss–Kronrod 7/15, bisected until
-//! |K15 − G7| ≤ 1e-13 of the piece's ∫|h| (the K15 value is far more accurate than that
-//! estimate of the G7 error).
+//! smooth piece is integrated by adaptive Gauss–Kronrod: 5/11 first, 7/15 on the same
+//! piece where |K11 − G5| is above the tolerance, bisected until |K − G| ≤ 1e-13 of the
+//! piece's ∫|h| (the Kronrod value is far more accurate than that estimate of the Gauss
+//! error). On a 1 kHz grid over smooth obstacles nearly every piece converges with 5/11
+//! (11 road evaluations instead of 15).
 //!
 //! # Cost
 //! Tyres that see the same excitation ([`Passage::same_excitation`]: same offset, same
 //! covering profiles, e.g. both tyres of a rear twin under obstacles that span it) form
 //! one group: one quadrature per group, with the β_cw of its tyres summed. Samples whose
 //! interval meets no piece and that lie on no support form runs of pure free decay,
-//! handled by a tight loop (decay factor e^{λ_c Δt} from a small cache keyed by the exact
-//! step, then one fused output map); only the other samples look at the tyres. States,
+//! handled by a tight loop over blocks of samples (decay factors e^{λ_c Δt} from a small
+//! cache keyed by the exact step, then one fused output map; nothing is called inside a
+//! block, so the states stay in registers); only the other samples look at the tyres. States,
 //! λ_c and output maps are stored split into real and imaginary parts, channel by
 //! channel, so that both loops vectorise.
 
@@ -249,10 +252,13 @@ const ABS_TOL: f64 = 1e-14;
 /// Cached exponentials of one half-length, channel-padded (zeros past the channels).
 struct ExpTable<const P: usize> {
     half: f64,
-    /// e^{λ_c·half·(1 − x_g)}: real parts at `[g][c]`.
+    /// e^{λ_c·half·(1 − x_g)} at the 15 nodes: real parts at `[g][c]`.
     re: [[f64; P]; 15],
     /// … and imaginary parts.
     im: [[f64; P]; 15],
+    /// The same at the 11 nodes of Gauss–Kronrod 5/11.
+    re11: [[f64; P]; 11],
+    im11: [[f64; P]; 11],
     /// e^{λ_c·2·half}.
     full_re: [f64; P],
     full_im: [f64; P],
@@ -269,6 +275,7 @@ struct Work<'a, const P: usize> {
     /// Per excitation group, the tyre whose excitation it integrates.
     rep: Vec<usize>,
     nodes: [(f64, f64, f64); 15],
+    nodes11: [(f64, f64, f64); 11],
     tables: Vec<ExpTable<P>>,
     unconverged: usize,
     /// Gauss–Kronrod pieces still allowed ([`MAX_PIECES`] at the start).
@@ -304,6 +311,8 @@ impl<const P: usize> Work<'_, P> {
             half,
             re: [[0.0; P]; 15],
             im: [[0.0; P]; 15],
+            re11: [[0.0; P]; 11],
+            im11: [[0.0; P]; 11],
             full_re: [0.0; P],
             full_im: [0.0; P],
         };
@@ -313,6 +322,10 @@ impl<const P: usize> Work<'_, P> {
                 let e = (l * (half * (1.0 - x))).exp();
                 (t.re[g][c], t.im[g][c]) = (e.re, e.im);
             }
+            for (g, &(x, _, _)) in self.nodes11.iter().enumerate() {
+                let e = (l * (half * (1.0 - x))).exp();
+                (t.re11[g][c], t.im11[g][c]) = (e.re, e.im);
+            }
             let e = (l * (2.0 * half)).exp();
             (t.full_re[c], t.full_im[c]) = (e.re, e.im);
         }
@@ -321,6 +334,72 @@ impl<const P: usize> Work<'_, P> {
         }
         self.tables.push(t);
         (self.tables.len() - 1, 0.0)
+    }
+
+    /// One Gauss–Kronrod rule with `Q` nodes on [mid − half, mid + half] for every
+    /// channel: K (real, imaginary parts, with the first-order correction for the
+    /// table's length offset δ), the error estimate max_c |K − G|₁ and Σ|w_K h|·half
+    /// (≈ ∫|h|). The tolerance is relative to that ∫|h|, with a floor at round-off of h
+    /// itself (h is computed with an absolute error ~ε·R near an obstacle's edge,
+    /// where h → 0).
+    #[inline(always)]
+    fn rule<const Q: usize>(
+        &self,
+        w: usize,
+        mid: f64,
+        half: f64,
+        delta: f64,
+        nodes: &[(f64, f64, f64); Q],
+        er: &[[f64; P]; Q],
+        ei: &[[f64; P]; Q],
+    ) -> ([f64; P], [f64; P], f64, f64) {
+        let mut hk = [0.0; Q];
+        let mut hk1 = [0.0; Q];
+        let mut hd = [0.0; Q];
+        let mut abs = 0.0;
+        for (q, &(x, wk, wg)) in nodes.iter().enumerate() {
+            let h = self.passage.excitation(w, mid + half * x).h;
+            hk[q] = wk * h * half;
+            hk1[q] = hk[q] * (1.0 - x);
+            hd[q] = (wk - wg) * h * half;
+            abs += hk[q].abs();
+        }
+        // K (kr, ki), its first moment in (1 − x) for the length offset δ, and K − G
+        // (dr, di), each for all channels at once.
+        let (mut kr, mut ki) = ([0.0; P], [0.0; P]);
+        let (mut k1r, mut k1i) = ([0.0; P], [0.0; P]);
+        let (mut dr, mut di) = ([0.0; P], [0.0; P]);
+        if delta == 0.0 {
+            for q in 0..Q {
+                for c in 0..P {
+                    kr[c] += er[q][c] * hk[q];
+                    ki[c] += ei[q][c] * hk[q];
+                    dr[c] += er[q][c] * hd[q];
+                    di[c] += ei[q][c] * hd[q];
+                }
+            }
+        } else {
+            for q in 0..Q {
+                for c in 0..P {
+                    kr[c] += er[q][c] * hk[q];
+                    ki[c] += ei[q][c] * hk[q];
+                    k1r[c] += er[q][c] * hk1[q];
+                    k1i[c] += ei[q][c] * hk1[q];
+                    dr[c] += er[q][c] * hd[q];
+                    di[c] += ei[q][c] * hd[q];
+                }
+            }
+            // First-order correction of the kernel for the table's length offset δ:
+            // e^{λ(half+δ)(1−x)} = e^{λ half (1−x)}(1 + λδ(1−x) + O((λδ)²)).
+            for c in 0..P {
+                let (ar, ai) = (self.lr[c] * delta, self.li[c] * delta);
+                kr[c] += ar * k1r[c] - ai * k1i[c];
+                ki[c] += ar * k1i[c] + ai * k1r[c];
+            }
+        }
+        // |re| + |im| (≤ √2 × the modulus): as good a test and no hypot.
+        let err = (0..P).fold(0.0f64, |m, c| m.max(dr[c].abs() + di[c].abs()));
+        (kr, ki, err, abs)
     }
 
     /// ∫_a^b e^{λ_c(b−τ)} h_g(τ) dτ for every channel, added into (`or`, `oi`) (after
@@ -337,59 +416,18 @@ impl<const P: usize> Work<'_, P> {
         let w = self.rep[g];
         let half = 0.5 * (b - a);
         let mid = 0.5 * (a + b);
-        let mut hk = [0.0; 15];
-        let mut hk1 = [0.0; 15];
-        let mut hd = [0.0; 15];
-        let mut abs = 0.0;
-        for (q, &(x, wk, wg)) in self.nodes.iter().enumerate() {
-            let h = self.passage.excitation(w, mid + half * x).h;
-            hk[q] = wk * h * half;
-            hk1[q] = hk[q] * (1.0 - x);
-            hd[q] = (wk - wg) * h * half;
-            abs += hk[q].abs();
-        }
         let (ti, delta) = self.table(half);
         let t = &self.tables[ti];
-        // K15 (kr, ki), its first moment in (1 − x) for the length offset δ, and
-        // K15 − G7 (dr, di), each for all channels at once.
-        let (mut kr, mut ki) = ([0.0; P], [0.0; P]);
-        let (mut k1r, mut k1i) = ([0.0; P], [0.0; P]);
-        let (mut dr, mut di) = ([0.0; P], [0.0; P]);
-        if delta == 0.0 {
-            for q in 0..15 {
-                let (er, ei) = (&t.re[q], &t.im[q]);
-                for c in 0..P {
-                    kr[c] += er[c] * hk[q];
-                    ki[c] += ei[c] * hk[q];
-                    dr[c] += er[c] * hd[q];
-                    di[c] += ei[c] * hd[q];
-                }
-            }
-        } else {
-            for q in 0..15 {
-                let (er, ei) = (&t.re[q], &t.im[q]);
-                for c in 0..P {
-                    kr[c] += er[c] * hk[q];
-                    ki[c] += ei[c] * hk[q];
-                    k1r[c] += er[c] * hk1[q];
-                    k1i[c] += ei[c] * hk1[q];
-                    dr[c] += er[c] * hd[q];
-                    di[c] += ei[c] * hd[q];
-                }
-            }
-            // First-order correction of the kernel for the table's length offset δ:
-            // e^{λ(half+δ)(1−x)} = e^{λ half (1−x)}(1 + λδ(1−x) + O((λδ)²)).
-            for c in 0..P {
-                let (ar, ai) = (self.lr[c] * delta, self.li[c] * delta);
-                kr[c] += ar * k1r[c] - ai * k1i[c];
-                ki[c] += ar * k1i[c] + ai * k1r[c];
-            }
+        // Gauss–Kronrod 5/11 first; 7/15 on the same piece where 5/11 does not converge.
+        let scale = ABS_TOL * self.hscale[g] * (b - a);
+        let (mut kr, mut ki, mut err, abs) =
+            self.rule(w, mid, half, delta, &self.nodes11, &t.re11, &t.im11);
+        let mut tol = REL_TOL * abs + scale;
+        if err > tol {
+            let abs;
+            (kr, ki, err, abs) = self.rule(w, mid, half, delta, &self.nodes, &t.re, &t.im);
+            tol = REL_TOL * abs + scale;
         }
-        // |re| + |im| (≤ √2 × the modulus): as good a test and no hypot.
-        let err = (0..P).fold(0.0f64, |m, c| m.max(dr[c].abs() + di[c].abs()));
-        // Relative to the piece's ∫|h|, with a floor at round-off of h itself (h is
-        // computed with an absolute error ~ε·R near an obstacle's edge, where h → 0).
-        let tol = REL_TOL * abs + ABS_TOL * self.hscale[g] * (b - a);
         self.budget = self.budget.saturating_sub(1);
         if err <= tol
             || depth >= MAX_DEPTH
@@ -399,6 +437,7 @@ impl<const P: usize> Work<'_, P> {
             if err > tol {
                 self.unconverged += 1;
             }
+            let t = &self.tables[ti];
             let (mut fr, mut fi) = (t.full_re, t.full_im);
             if delta != 0.0 {
                 for c in 0..self.nc {
@@ -431,9 +470,13 @@ struct Decay<const P: usize> {
     base_re: [f64; P],
     base_im: [f64; P],
     keys: [u64; 16],
-    re: [[f64; P]; 16],
-    im: [[f64; P]; 16],
+    /// Factors per slot; slot [`IDENTITY`] holds 1 (a step dt ≤ 0).
+    re: [[f64; P]; 17],
+    im: [[f64; P]; 17],
 }
+
+/// The slot of [`Decay`] that holds e^0 = 1.
+const IDENTITY: usize = 16;
 
 impl<const P: usize> Decay<P> {
     fn new(lr: [f64; P], li: [f64; P], nc: usize) -> Self {
@@ -446,20 +489,31 @@ impl<const P: usize> Decay<P> {
             base_im: [0.0; P],
             // NaN bits: never a step (steps are finite).
             keys: [f64::NAN.to_bits(); 16],
-            re: [[0.0; P]; 16],
-            im: [[0.0; P]; 16],
+            re: std::array::from_fn(|s| [if s == IDENTITY { 1.0 } else { 0.0 }; P]),
+            im: [[0.0; P]; 17],
         }
     }
 
-    /// The factors for a step dt > 0.
+    /// The slot for a step dt ([`IDENTITY`] for dt ≤ 0) and whether it holds dt's
+    /// factors already (else [`Decay::fill`] must be called first).
     #[inline]
-    fn get(&mut self, dt: f64) -> (&[f64; P], &[f64; P]) {
+    fn find(&self, dt: f64) -> (usize, bool) {
+        if dt.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return (IDENTITY, true);
+        }
         let bits = dt.to_bits();
         let s = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 60) as usize;
-        if self.keys[s] != bits {
+        (s, self.keys[s] == bits)
+    }
+
+    /// The slot holding the factors for a step dt, filled if needed.
+    #[inline]
+    fn slot(&mut self, dt: f64) -> usize {
+        let (s, hit) = self.find(dt);
+        if !hit {
             self.fill(s, dt);
         }
-        (&self.re[s], &self.im[s])
+        s
     }
 
     #[cold]
@@ -570,6 +624,85 @@ pub fn response(
     })
 }
 
+/// Samples per block of the free-decay loop: within a block nothing is called, so the
+/// states stay in registers; outputs are built on the stack and appended per block.
+const BLOCK: usize = 32;
+
+/// Pure free decay over `times` (no piece meets their intervals, h = ḣ = 0 there).
+#[inline(never)]
+fn free_run<const P: usize>(
+    times: &[f64],
+    t_prev: &mut f64,
+    er: &mut [f64; P],
+    ei: &mut [f64; P],
+    decay: &mut Decay<P>,
+    m: &Maps,
+    resp: &mut Response,
+    derivatives: bool,
+) {
+    let (mut xr, mut xi) = (*er, *ei);
+    let mut slots = [0u8; BLOCK];
+    // Zeroed once, overwritten by every block.
+    let mut states = [([0.0; P], [0.0; P]); BLOCK];
+    let mut all = [[0.0; 22]; BLOCK];
+    let mut q = [[0.0; N]; BLOCK];
+    let mut i = 0;
+    while i < times.len() {
+        // Up to BLOCK samples whose factors are all in the cache at once: a block ends
+        // before a step that would overwrite a slot the block already uses.
+        let mut len = 0;
+        let mut used = 0u32;
+        while len < BLOCK && i + len < times.len() {
+            let t = times[i + len];
+            let (s, hit) = decay.find(t - *t_prev);
+            if !hit {
+                if used & (1 << s) != 0 {
+                    break;
+                }
+                decay.fill(s, t - *t_prev);
+            }
+            used |= 1 << s;
+            slots[len] = s as u8;
+            *t_prev = t;
+            len += 1;
+        }
+        let d = &*decay;
+        let slots = &slots[..len];
+        if derivatives {
+            // Two passes: the states and 11 vectors of accumulators do not fit the 16
+            // registers together.
+            for (x, &s) in states.iter_mut().zip(slots) {
+                cmul(&mut xr, &mut xi, &d.re[s as usize], &d.im[s as usize]);
+                *x = (xr, xi);
+            }
+            let all = &mut all[..len];
+            for (a, x) in all.iter_mut().zip(&states) {
+                *a = map_all(&m.all[0], &m.all[1], &x.0, &x.1);
+            }
+            resp.q.extend(
+                all.iter()
+                    .map(|a| -> [f64; N] { std::array::from_fn(|j| a[j]) }),
+            );
+            resp.qd.extend(
+                all.iter()
+                    .map(|a| -> [f64; N] { std::array::from_fn(|j| a[N + j]) }),
+            );
+            resp.qdd.extend(
+                all.iter()
+                    .map(|a| -> [f64; N] { std::array::from_fn(|j| a[2 * N + j]) }),
+            );
+        } else {
+            for (y, &s) in q.iter_mut().zip(slots) {
+                cmul(&mut xr, &mut xi, &d.re[s as usize], &d.im[s as usize]);
+                *y = map(&m.q[0], &m.q[1], &xr, &xi);
+            }
+            resp.q.extend_from_slice(&q[..len]);
+        }
+        i += len;
+    }
+    (*er, *ei) = (xr, xi);
+}
+
 /// The time loop over `P ≥ nc` padded channels (inputs checked by [`response`]).
 fn run<const P: usize>(
     kernel: &Kernel,
@@ -621,6 +754,7 @@ fn run<const P: usize>(
             .collect(),
         rep,
         nodes: quadrature::nodes(),
+        nodes11: quadrature::nodes11(),
         tables: Vec::new(),
         unconverged: 0,
         budget: MAX_PIECES,
@@ -647,22 +781,16 @@ fn run<const P: usize>(
             .filter_map(|g| pcs[g].get(cursor[g]).map(|p| p.0))
             .fold(f64::INFINITY, f64::min);
         let end = n + times[n..].partition_point(|&t| t < next);
-        for &t in &times[n..end] {
-            let dt = t - t_prev;
-            if dt > 0.0 {
-                let (dr, di) = decay.get(dt);
-                cmul(&mut er, &mut ei, dr, di);
-            }
-            if derivatives {
-                let a = map_all(&m.all[0], &m.all[1], &er, &ei);
-                resp.q.push(std::array::from_fn(|j| a[j]));
-                resp.qd.push(std::array::from_fn(|j| a[N + j]));
-                resp.qdd.push(std::array::from_fn(|j| a[2 * N + j]));
-            } else {
-                resp.q.push(map(&m.q[0], &m.q[1], &er, &ei));
-            }
-            t_prev = t;
-        }
+        free_run(
+            &times[n..end],
+            &mut t_prev,
+            &mut er,
+            &mut ei,
+            &mut decay,
+            m,
+            &mut resp,
+            derivatives,
+        );
         if end == ns {
             break;
         }
@@ -671,8 +799,8 @@ fn run<const P: usize>(
         let t = times[n];
         let dt = t - t_prev;
         if dt > 0.0 {
-            let (dr, di) = decay.get(dt);
-            cmul(&mut er, &mut ei, dr, di);
+            let k = decay.slot(dt);
+            cmul(&mut er, &mut ei, &decay.re[k], &decay.im[k]);
             for g in 0..ng {
                 let p = &pcs[g];
                 let mut k = cursor[g];

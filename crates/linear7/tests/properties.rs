@@ -240,3 +240,41 @@ fn constant_unit_lift_ends_in_a_rigid_unit_lift() {
         );
     }
 }
+
+#[test]
+fn a_sample_does_not_depend_on_the_other_sample_times() {
+    // An irregular grid with many distinct steps (the decay-factor cache must never mix
+    // them up) against each time computed alone (one closed-form decay from rest, one
+    // quadrature per piece): the same q, q̇, q̈ to round-off. Braking too, so the
+    // excitation is not the constant-speed one.
+    let model = Model::new(&samples::reference()).unwrap();
+    let passage = road::Passage::new(
+        road::Track::skoda_vyzkum(),
+        road::Motion::new(0.0, 13.0, -0.4).unwrap(),
+        model.tyres(),
+    )
+    .unwrap();
+    let mut times = Vec::new();
+    let mut t = 0.0;
+    for k in 0u64..6000 {
+        // 53 distinct steps 0.2 … 1.8 ms, in a scrambled order; some repeated times.
+        let step = 2e-4 + 3e-5 * ((k * 7919) % 53) as f64;
+        t += if k % 97 == 0 { 0.0 } else { step };
+        times.push(t);
+    }
+    let r = model.response(&passage, &times).unwrap();
+    let peak = |s: &[[f64; 7]], j: usize| s.iter().fold(0.0f64, |m, q| m.max(q[j].abs()));
+    for n in (0..times.len()).step_by(37) {
+        let one = model.response(&passage, &times[n..=n]).unwrap();
+        for j in 0..7 {
+            for (all, single) in [(&r.q, &one.q), (&r.qd, &one.qd), (&r.qdd, &one.qdd)] {
+                let err = (all[n][j] - single[0][j]).abs();
+                assert!(
+                    err <= 1e-12 * peak(all, j),
+                    "t = {}, coordinate {j}: {err:e}",
+                    times[n]
+                );
+            }
+        }
+    }
+}
