@@ -628,6 +628,14 @@ pub fn response(
 /// states stay in registers; outputs are built on the stack and appended per block.
 const BLOCK: usize = 32;
 
+/// Buffers of [`free_run`], made once per response and overwritten by every block.
+struct Blocks<const P: usize> {
+    slots: [u8; BLOCK],
+    states: [([f64; P], [f64; P]); BLOCK],
+    all: [[f64; 22]; BLOCK],
+    q: [[f64; N]; BLOCK],
+}
+
 /// Pure free decay over `times` (no piece meets their intervals, h = ḣ = 0 there).
 #[inline(never)]
 fn free_run<const P: usize>(
@@ -639,13 +647,15 @@ fn free_run<const P: usize>(
     m: &Maps,
     resp: &mut Response,
     derivatives: bool,
+    buf: &mut Blocks<P>,
 ) {
     let (mut xr, mut xi) = (*er, *ei);
-    let mut slots = [0u8; BLOCK];
-    // Zeroed once, overwritten by every block.
-    let mut states = [([0.0; P], [0.0; P]); BLOCK];
-    let mut all = [[0.0; 22]; BLOCK];
-    let mut q = [[0.0; N]; BLOCK];
+    let Blocks {
+        slots,
+        states,
+        all,
+        q,
+    } = buf;
     let mut i = 0;
     while i < times.len() {
         // Up to BLOCK samples whose factors are all in the cache at once: a block ends
@@ -676,7 +686,7 @@ fn free_run<const P: usize>(
                 *x = (xr, xi);
             }
             let all = &mut all[..len];
-            for (a, x) in all.iter_mut().zip(&states) {
+            for (a, x) in all.iter_mut().zip(states.iter()) {
                 *a = map_all(&m.all[0], &m.all[1], &x.0, &x.1);
             }
             resp.q.extend(
@@ -770,6 +780,12 @@ fn run<const P: usize>(
     };
     let m = &*kernel.maps;
     let mut decay = Decay::<P>::new(lr, li, nc);
+    let mut blocks = Blocks::<P> {
+        slots: [0; BLOCK],
+        states: [([0.0; P], [0.0; P]); BLOCK],
+        all: [[0.0; 22]; BLOCK],
+        q: [[0.0; N]; BLOCK],
+    };
     // η_c, real and imaginary parts.
     let (mut er, mut ei) = ([0.0; P], [0.0; P]);
     let mut cursor = vec![0usize; ng];
@@ -781,16 +797,19 @@ fn run<const P: usize>(
             .filter_map(|g| pcs[g].get(cursor[g]).map(|p| p.0))
             .fold(f64::INFINITY, f64::min);
         let end = n + times[n..].partition_point(|&t| t < next);
-        free_run(
-            &times[n..end],
-            &mut t_prev,
-            &mut er,
-            &mut ei,
-            &mut decay,
-            m,
-            &mut resp,
-            derivatives,
-        );
+        if end > n {
+            free_run(
+                &times[n..end],
+                &mut t_prev,
+                &mut er,
+                &mut ei,
+                &mut decay,
+                m,
+                &mut resp,
+                derivatives,
+                &mut blocks,
+            );
+        }
         if end == ns {
             break;
         }
