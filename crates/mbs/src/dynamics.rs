@@ -141,25 +141,18 @@ impl Workspace {
                 )
             };
             for k in joint.dof_start..joint.dof_start + joint.ndof {
-                let qdk = qd[k];
-                match model.dofs[k].freedom {
-                    Freedom::Translation(a) => {
-                        let u: V3 = r.column(a).into();
-                        o += u * q[k];
-                        // S = (0, u): v × S = (0, ω × u), and S q̇ changes v_O only.
-                        self.s[k] = Spatial::new(V3::zeros(), u);
-                        self.c[k] = Spatial::new(V3::zeros(), v.ang.cross(&u) * qdk);
-                        v.lin += u * qdk;
-                    }
-                    Freedom::Rotation(a) => {
-                        let u: V3 = r.column(a).into();
-                        let s = Spatial::new(u, o.cross(&u));
-                        self.s[k] = s;
-                        self.c[k] = v.cross_motion(&s).scale(qdk);
-                        v += s.scale(qdk);
-                        rotate_columns(&mut r, a, q[k]);
-                    }
-                }
+                let (qk, qdk) = (q[k], qd[k]);
+                // One arm per axis, so that column indices are constants.
+                let (s, c) = match model.dofs[k].freedom {
+                    Freedom::Translation(0) => translate::<0>(&r, &mut o, &mut v, qk, qdk),
+                    Freedom::Translation(1) => translate::<1>(&r, &mut o, &mut v, qk, qdk),
+                    Freedom::Translation(_) => translate::<2>(&r, &mut o, &mut v, qk, qdk),
+                    Freedom::Rotation(0) => rotate::<0, 1, 2>(&mut r, &o, &mut v, qk, qdk),
+                    Freedom::Rotation(1) => rotate::<1, 2, 0>(&mut r, &o, &mut v, qk, qdk),
+                    Freedom::Rotation(_) => rotate::<2, 0, 1>(&mut r, &o, &mut v, qk, qdk),
+                };
+                self.s[k] = s;
+                self.c[k] = c;
             }
             let rc = if shape.rot_c_identity {
                 r
@@ -319,15 +312,19 @@ impl Workspace {
             }
             let anc_k = &self.anc[start..end];
             let rows = &self.anc_row[start..end];
-            for (m, ((&i, &si), &lki)) in anc_k.iter().zip(rows).zip(row_k.iter()).enumerate() {
-                self.diag[i] -= lki * lki;
-                // Row i of L spans i's ancestors, the tail of k's after i.
-                let tail = &row_k[m + 1..];
-                let row_i = &mut before[si..si + tail.len()];
-                for (li, &lkj) in row_i.iter_mut().zip(tail) {
-                    *li -= lki * lkj;
-                }
+            let diag = &mut self.diag[..];
+            // A vehicle's rows are short (≤ 13): fixed-length kernels whose loops
+            // the compiler unrolls, instead of one loop exit per ancestor whose
+            // trip count changes every time (a branch miss each).
+            macro_rules! fixed {
+                ($($l:literal)*) => {
+                    match row_k.len() {
+                        $($l => update_ancestors::<$l>(before, diag, anc_k, rows, row_k),)*
+                        _ => update_ancestors_any(before, diag, anc_k, rows, row_k),
+                    }
+                };
             }
+            fixed!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
         }
         Ok(())
     }
@@ -337,20 +334,22 @@ impl Workspace {
         let n = model.dofs.len();
         let row = |i: usize| {
             let (start, end) = (self.anc_start[i], self.anc_start[i + 1]);
-            self.anc[start..end].iter().zip(&self.low[start..end])
+            (&self.anc[start..end], &self.low[start..end])
         };
         // Lᵀ y = b.
         for i in (0..n).rev() {
             x[i] /= self.diag[i];
             let yi = x[i];
-            for (&j, &l) in row(i) {
+            let (anc, low) = row(i);
+            for (&j, &l) in anc.iter().zip(low) {
                 x[j] -= l * yi;
             }
         }
         // L x = y.
         for i in 0..n {
             let mut s = x[i];
-            for (&j, &l) in row(i) {
+            let (anc, low) = row(i);
+            for (&j, &l) in anc.iter().zip(low) {
                 s -= l * x[j];
             }
             x[i] = s / self.diag[i];
@@ -468,18 +467,48 @@ struct Shape {
     diagonal: bool,
 }
 
-/// `r ← r · R_a(angle)`. A rotation about frame axis `a` mixes only the two
-/// other columns of `r` (12 flops instead of a 3×3 product, same values: the
-/// product's other terms are exact zeros).
-#[inline]
-fn rotate_columns(r: &mut M3, a: usize, angle: f64) {
-    let (s, c) = angle.sin_cos();
-    // R_a maps e_i to c e_i + s e_j and e_j to −s e_i + c e_j, (i, j, a) cyclic.
-    let (i, j) = ((a + 1) % 3, (a + 2) % 3);
-    let ri: V3 = r.column(i).into();
-    let rj: V3 = r.column(j).into();
-    r.set_column(i, &(ri * c + rj * s));
-    r.set_column(j, &(rj * c - ri * s));
+/// Translation freedom along axis `A` of the current frame `r`: moves the
+/// origin `o`, adds `S q̇` to `v` and returns the axis S = (0, u) and the
+/// velocity-product term `(v × S) q̇ = (0, ω × u q̇)` (v before the freedom).
+#[inline(always)]
+fn translate<const A: usize>(
+    r: &M3,
+    o: &mut V3,
+    v: &mut Spatial,
+    q: f64,
+    qd: f64,
+) -> (Spatial, Spatial) {
+    let u: V3 = r.fixed_view::<3, 1>(0, A).into();
+    *o += u * q;
+    let c = Spatial::new(V3::zeros(), v.ang.cross(&u) * qd);
+    v.lin += u * qd;
+    (Spatial::new(V3::zeros(), u), c)
+}
+
+/// Rotation freedom about axis `A` of the current frame `r` through `o`:
+/// returns S = (u, o × u) and `(v × S) q̇`, adds `S q̇` to `v`, and turns `r`
+/// by `R_A(angle)`, which mixes only columns `I` and `J` ((A, I, J) cyclic):
+/// 12 flops instead of a 3×3 product, same values (the product's other
+/// terms are exact zeros).
+#[inline(always)]
+fn rotate<const A: usize, const I: usize, const J: usize>(
+    r: &mut M3,
+    o: &V3,
+    v: &mut Spatial,
+    angle: f64,
+    qd: f64,
+) -> (Spatial, Spatial) {
+    let u: V3 = r.fixed_view::<3, 1>(0, A).into();
+    let s = Spatial::new(u, o.cross(&u));
+    let c = v.cross_motion(&s).scale(qd);
+    *v += s.scale(qd);
+    let (sn, cs) = angle.sin_cos();
+    // R_A maps e_I to c e_I + s e_J and e_J to −s e_I + c e_J.
+    let ri: V3 = r.fixed_view::<3, 1>(0, I).into();
+    let rj: V3 = r.fixed_view::<3, 1>(0, J).into();
+    r.set_column(I, &(ri * cs + rj * sn));
+    r.set_column(J, &(rj * cs - ri * sn));
+    (s, c)
 }
 
 /// Spatial inertia about O of a body of mass `m`, centre of mass `c` (world)
@@ -512,4 +541,51 @@ fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialIner
         }
     });
     SpatialInertia { m, h: c * m, io }
+}
+
+/// The factorisation's update of k's ancestors by row k of L (`row_k`, its
+/// columns `anc_k`, their rows starting at `rows` in `before`): for the m-th
+/// ancestor i, `H_ii −= L_ki²` and `H_ij −= L_ki L_kj` over i's ancestors j,
+/// which are the tail of `anc_k` after m, so row i lines up with that tail.
+#[inline(always)]
+fn update_ancestors<const L: usize>(
+    before: &mut [f64],
+    diag: &mut [f64],
+    anc_k: &[usize],
+    rows: &[usize],
+    row_k: &[f64],
+) {
+    let (Ok(anc_k), Ok(rows), Ok(row_k)) = (
+        <&[usize; L]>::try_from(anc_k),
+        <&[usize; L]>::try_from(rows),
+        <&[f64; L]>::try_from(row_k),
+    ) else {
+        unreachable!("one row and its column list have one length")
+    };
+    for m in 0..L {
+        let lki = row_k[m];
+        diag[anc_k[m]] -= lki * lki;
+        let row_i = &mut before[rows[m]..][..L - m - 1];
+        for t in 0..L - m - 1 {
+            row_i[t] -= lki * row_k[m + 1 + t];
+        }
+    }
+}
+
+/// [`update_ancestors`] for rows of any length.
+fn update_ancestors_any(
+    before: &mut [f64],
+    diag: &mut [f64],
+    anc_k: &[usize],
+    rows: &[usize],
+    row_k: &[f64],
+) {
+    for (m, ((&i, &si), &lki)) in anc_k.iter().zip(rows).zip(row_k.iter()).enumerate() {
+        diag[i] -= lki * lki;
+        let tail = &row_k[m + 1..];
+        let row_i = &mut before[si..si + tail.len()];
+        for (li, &lkj) in row_i.iter_mut().zip(tail) {
+            *li -= lki * lkj;
+        }
+    }
 }
