@@ -154,7 +154,7 @@ pub fn trolleybus_history(tb: &trolleybus::Trolleybus, sc: &Scenario) -> Result<
 
 /// The 29-body model's modes about static equilibrium (free spins left out). The
 /// shape is named by the largest share of the mode's kinetic energy in the body's
-/// bounce, pitch and roll when that share is at least one half, else `other` (an axle, wheel, rod, steering, seat or motor mode). Damped modes: |λ|/2π, ζ = −Re λ/|λ|, as for the 7-DOF model.
+/// bounce, pitch and roll when that share is at least one half, else the joint coordinate with the largest share (an axle, wheel, rod, steering, seat or motor mode). Damped modes: |λ|/2π, ζ = −Re λ/|λ|, as for the 7-DOF model.
 pub fn nonlinear_modes(data: &trolleybus::VehicleData) -> Result<Vec<ModeRow>> {
     trolleybus_modes(&trolleybus_model(data, trolleybus::Variant::Nonlinear)?)
 }
@@ -167,9 +167,9 @@ pub fn trolleybus_modes(tb: &trolleybus::Trolleybus) -> Result<Vec<ModeRow>> {
         .map(|m| {
             let [z, th, ph] = m.body_share;
             // Below half the kinetic energy in the sprung body: an axle, wheel,
-            // rod, steering, seat or motor mode ("other").
+            // rod, steering, seat or motor mode, named by its dominant coordinate.
             let dominant = if z + th + ph < 0.5 {
-                "other"
+                m.dominant.as_str()
             } else if z >= th && z >= ph {
                 "z"
             } else if th >= ph {

@@ -119,6 +119,19 @@ pub struct BodyMode {
     /// Share of the mode's kinetic energy (under M) in the sprung-mass bounce,
     /// pitch and roll: [z, θ, φ] of the car body's free joint.
     pub body_share: [f64; 3],
+    /// The joint coordinate with the largest share of the mode's kinetic
+    /// energy (a name of [`Trolleybus::coordinate_names`], e.g.
+    /// `front_half_axle_left.z`).
+    pub dominant: String,
+}
+
+/// A linearisation without the free wheel spins.
+struct Reduced {
+    lin: mbs::Linearization,
+    /// Positions of the car body's z, θ, φ in it.
+    body: [Option<usize>; 3],
+    /// Full coordinate index of each reduced one.
+    keep: Vec<usize>,
 }
 
 /// The assembled vehicle.
@@ -834,9 +847,7 @@ impl Trolleybus {
 
     /// The linearisation about static equilibrium without the free wheel
     /// spins, and the positions of the car body's z, θ, φ in it.
-    fn reduced_linearization(
-        &self,
-    ) -> Result<(mbs::Linearization, [Option<usize>; 3]), TrolleybusError> {
+    fn reduced_linearization(&self) -> Result<Reduced, TrolleybusError> {
         let mut sys = System::flat(self.model.clone());
         let lin = mbs::linearize(&mut sys, &self.equilibrium.q)?;
         // Remove the free spins (zero stiffness, no coupling of interest).
@@ -856,7 +867,11 @@ impl Trolleybus {
             pos(self.model.coordinate_index("car_body", 4)),
             pos(self.model.coordinate_index("car_body", 3)),
         ];
-        Ok((reduced, body))
+        Ok(Reduced {
+            lin: reduced,
+            body,
+            keep,
+        })
     }
 
     /// Modes of the damped model linearised about its static equilibrium
@@ -875,7 +890,12 @@ impl Trolleybus {
     /// # Errors
     /// `mbs` linearisation errors.
     pub fn modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
-        let (reduced, body) = self.reduced_linearization()?;
+        let Reduced {
+            lin: reduced,
+            body,
+            keep,
+        } = self.reduced_linearization()?;
+        let names = self.model.coordinate_names();
         let modal = mbs::modal_analysis(&reduced)?;
         let mut out = Vec::new();
         for m in modal.iter().filter(|m| m.frequency >= 1e-3) {
@@ -887,11 +907,15 @@ impl Trolleybus {
             let part = |i: usize| (v[i].conj() * mv[i]).re;
             let total: f64 = (0..v.len()).map(part).sum();
             let share = |i: Option<usize>| i.map_or(0.0, |i| part(i) / total);
+            let top = (0..v.len())
+                .max_by(|&a, &b| part(a).total_cmp(&part(b)))
+                .unwrap_or(0);
             out.push(BodyMode {
                 frequency: m.frequency,
                 damped_frequency: m.damped_frequency,
                 damping_ratio: m.damping_ratio,
                 body_share: [share(body[0]), share(body[1]), share(body[2])],
+                dominant: names.get(keep[top]).cloned().unwrap_or_default(),
             });
         }
         Ok(out)
@@ -905,7 +929,12 @@ impl Trolleybus {
     /// # Errors
     /// `mbs` linearisation errors.
     pub fn undamped_modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
-        let (reduced, body) = self.reduced_linearization()?;
+        let Reduced {
+            lin: reduced,
+            body,
+            keep,
+        } = self.reduced_linearization()?;
+        let names = self.model.coordinate_names();
         let (freqs, shapes) = seven::generalized_modes(&reduced.m, &reduced.k)?;
         let mut out = Vec::new();
         for (c, f) in freqs.iter().enumerate() {
@@ -913,11 +942,15 @@ impl Trolleybus {
             let mv = &reduced.m * v;
             let total: f64 = v.dot(&mv);
             let share = |i: Option<usize>| i.map_or(0.0, |i| v[i] * mv[i] / total);
+            let top = (0..v.len())
+                .max_by(|&a, &b| (v[a] * mv[a]).total_cmp(&(v[b] * mv[b])))
+                .unwrap_or(0);
             out.push(BodyMode {
                 frequency: *f,
                 damped_frequency: *f,
                 damping_ratio: 0.0,
                 body_share: [share(body[0]), share(body[1]), share(body[2])],
+                dominant: names.get(keep[top]).cloned().unwrap_or_default(),
             });
         }
         Ok(out)
