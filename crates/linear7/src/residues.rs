@@ -3,8 +3,10 @@
 //!
 //! # Paper's route (in σ = s/ρ)
 //! With the monic `D̂(σ) = D̃(σ)/D̃_14 = ∏_r (σ² + p̃_r σ + r̃_r)`, `p̃ = p/ρ`, `r̃ = r/ρ²`,
-//! eq. (11) gives the quotients `t̃_r(σ) = D̂(σ)/(σ² + p̃_r σ + r̃_r)` (degree 12, zero
-//! remainder up to round-off, reported). Eq. (13) is then the 14×14 linear system
+//! eq. (11) gives the quotients `t̃_r(σ) = D̂(σ)/(σ² + p̃_r σ + r̃_r)` (degree 12), formed
+//! as the product of the other six factors: the division itself leaves the remainder of
+//! the interpolated D̂ against its factors (≈ 2e-8 relative for the reference set,
+//! reported), which (13) would amplify by its condition number. Eq. (13) is then the 14×14 linear system
 //! `Σ_r K̃_r σ t̃_r(σ) + L̃_r t̃_r(σ) = Ñ_ji(σ)/D̃_14`, power by power, whose matrix does not
 //! depend on (j, i): one LU serves all 49 right-hand sides. Back in s:
 //! `(S⁻¹)_ji = Σ_r (K_ji,r s + L_ji,r)/(s² + p_r s + r_r)` with `K = K̃/ρ`, `L = L̃`.
@@ -12,8 +14,10 @@
 //!
 //! # Analytic solution of (13)
 //! The monomial system above is ill-conditioned when the roots spread over a decade (for
-//! the reference set its condition number is ≈ 2e7 even in σ, and its residues are only
-//! ≈ 1e-5 accurate). The paper solves (13) analytically (its ref. 14): evaluating (12) at a root
+//! the reference set its condition number is ≈ 2e7 even in σ; its residues agree with the
+//! modal route to ≈ 3e-10 and the partial fractions with D_ji/D to ≈ 7e-11, the
+//! interpolation error of the cofactor coefficients amplified). The paper solves (13)
+//! analytically (its ref. 14): evaluating (12) at a root
 //! s_r of factor r kills every term but r, since every other t_k contains that factor:
 //! `K_r s_r + L_r = N_ji(s_r) / t_r(s_r)`, `t_r(s_r) = A_14 ∏_{k≠r}(s_r² + p_k s_r + r_k)`.
 //! With N_ji(s_r) = adj S(s_r)_ji from explicit 6×6 minors of the exact matrix (not the
@@ -90,9 +94,21 @@ pub fn paper_route(dets: &Determinants, quads: &[Quadratic]) -> Result<Residues,
     let dscale = dhat.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let mut rem_max = 0.0f64;
     let mut ts = Vec::with_capacity(nq);
-    for q in quads {
-        let (t, rem) = poly::div_quadratic(&dhat, q.p / rho, q.r / (rho * rho));
+    for (r, q) in quads.iter().enumerate() {
+        // The division of (11) is kept as a diagnostic of how well the interpolated
+        // D̂ matches its factors; t_r itself is the product of the other six
+        // factors, exactly what D̂/(σ² + p̃_r σ + r̃_r) is in exact arithmetic, but
+        // consistent with the factors to round-off where the quotient inherits the
+        // interpolation error of D̂ (remainder ≈ 2e-8 for the reference set,
+        // amplified by the condition number of (13) to ≈ 3e-5 in K, L).
+        let (_, rem) = poly::div_quadratic(&dhat, q.p / rho, q.r / (rho * rho));
         rem_max = rem_max.max(rem[0].abs().max(rem[1].abs()) / dscale);
+        let mut t = vec![1.0];
+        for (k, qk) in quads.iter().enumerate() {
+            if k != r {
+                t = poly::mul(&t, &[qk.r / (rho * rho), qk.p / rho, 1.0]);
+            }
+        }
         ts.push(t);
     }
     let n = 2 * nq;
