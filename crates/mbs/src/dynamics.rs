@@ -64,6 +64,11 @@ pub struct Workspace {
     anc_start: Vec<usize>,
     /// `anc_row[p] = anc_start[anc[p]]`: where the row of that ancestor starts.
     anc_row: Vec<usize>,
+    /// The transpose of the ancestor lists: the descendants i of j, largest
+    /// first, with the position p of L_ij in `low`, are
+    /// `desc[desc_start[j]..desc_start[j + 1]]` as (i, p).
+    desc: Vec<(usize, usize)>,
+    desc_start: Vec<usize>,
     /// Per joint (= child body), what kinematics may skip.
     shape: Vec<Shape>,
 }
@@ -86,6 +91,19 @@ impl Workspace {
         anc_start.push(anc.len());
         let nl = anc.len();
         let anc_row: Vec<usize> = anc.iter().map(|&i| anc_start[i]).collect();
+        let mut by_col = vec![Vec::new(); n];
+        for i in (0..n).rev() {
+            for p in anc_start[i]..anc_start[i + 1] {
+                by_col[anc[p]].push((i, p));
+            }
+        }
+        let mut desc_start = Vec::with_capacity(n + 1);
+        let mut desc = Vec::with_capacity(anc.len());
+        for col in by_col {
+            desc_start.push(desc.len());
+            desc.extend(col);
+        }
+        desc_start.push(desc.len());
         debug_assert!((0..n).all(|k| {
             let (start, end) = (anc_start[k], anc_start[k + 1]);
             (start..end).all(|p| anc_row[p] + (end - p - 1) == anc_start[anc[p] + 1] && anc[p] < k)
@@ -101,6 +119,8 @@ impl Workspace {
             })
             .collect();
         Workspace {
+            desc,
+            desc_start,
             anc_row,
             shape,
             anc,
@@ -307,9 +327,6 @@ impl Workspace {
             // Ancestors have smaller indices, so their rows all lie before row k.
             let (before, row_k) = self.low.split_at_mut(start);
             let row_k = &mut row_k[..end - start];
-            for l in row_k.iter_mut() {
-                *l *= inv;
-            }
             let anc_k = &self.anc[start..end];
             let rows = &self.anc_row[start..end];
             let diag = &mut self.diag[..];
@@ -319,8 +336,8 @@ impl Workspace {
             macro_rules! fixed {
                 ($($l:literal)*) => {
                     match row_k.len() {
-                        $($l => update_ancestors::<$l>(before, diag, anc_k, rows, row_k),)*
-                        _ => update_ancestors_any(before, diag, anc_k, rows, row_k),
+                        $($l => update_ancestors::<$l>(before, diag, anc_k, rows, row_k, inv),)*
+                        _ => update_ancestors_any(before, diag, anc_k, rows, row_k, inv),
                     }
                 };
             }
@@ -336,14 +353,16 @@ impl Workspace {
             let (start, end) = (self.anc_start[i], self.anc_start[i + 1]);
             (&self.anc[start..end], &self.low[start..end])
         };
-        // Lᵀ y = b.
-        for i in (0..n).rev() {
-            x[i] /= self.diag[i];
-            let yi = x[i];
-            let (anc, low) = row(i);
-            for (&j, &l) in anc.iter().zip(low) {
-                x[j] -= l * yi;
+        // Lᵀ y = b: y_j = (b_j − Σ L_ij y_i) / L_jj over the descendants i of
+        // j, largest i first (the order of the column-oriented push
+        // x_j −= L_ij y_i), summed in a register rather than read-modify-write
+        // chains through memory on the root coordinates.
+        for j in (0..n).rev() {
+            let mut s = x[j];
+            for &(i, p) in &self.desc[self.desc_start[j]..self.desc_start[j + 1]] {
+                s -= self.low[p] * x[i];
             }
+            x[j] = s / self.diag[j];
         }
         // L x = y.
         for i in 0..n {
@@ -543,8 +562,9 @@ fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialIner
     SpatialInertia { m, h: c * m, io }
 }
 
-/// The factorisation's update of k's ancestors by row k of L (`row_k`, its
-/// columns `anc_k`, their rows starting at `rows` in `before`): for the m-th
+/// The factorisation's step for row k: scales row k of H by `inv` = 1 / L_kk
+/// into row k of L (`row_k`, its columns `anc_k`, their rows starting at
+/// `rows` in `before`) and updates k's ancestors: for the m-th
 /// ancestor i, `H_ii −= L_ki²` and `H_ij −= L_ki L_kj` over i's ancestors j,
 /// which are the tail of `anc_k` after m, so row i lines up with that tail.
 #[inline(always)]
@@ -553,15 +573,23 @@ fn update_ancestors<const L: usize>(
     diag: &mut [f64],
     anc_k: &[usize],
     rows: &[usize],
-    row_k: &[f64],
+    row_k: &mut [f64],
+    inv: f64,
 ) {
     let (Ok(anc_k), Ok(rows), Ok(row_k)) = (
         <&[usize; L]>::try_from(anc_k),
         <&[usize; L]>::try_from(rows),
-        <&[f64; L]>::try_from(row_k),
+        <&mut [f64; L]>::try_from(row_k),
     ) else {
         unreachable!("one row and its column list have one length")
     };
+    // The scaled row is kept in registers for the updates below.
+    let mut lk = [0.0; L];
+    for t in 0..L {
+        lk[t] = row_k[t] * inv;
+        row_k[t] = lk[t];
+    }
+    let row_k = &lk;
     for m in 0..L {
         let lki = row_k[m];
         diag[anc_k[m]] -= lki * lki;
@@ -578,8 +606,12 @@ fn update_ancestors_any(
     diag: &mut [f64],
     anc_k: &[usize],
     rows: &[usize],
-    row_k: &[f64],
+    row_k: &mut [f64],
+    inv: f64,
 ) {
+    for l in row_k.iter_mut() {
+        *l *= inv;
+    }
     for (m, ((&i, &si), &lki)) in anc_k.iter().zip(rows).zip(row_k.iter()).enumerate() {
         diag[i] -= lki * lki;
         let tail = &row_k[m + 1..];

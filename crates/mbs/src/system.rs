@@ -263,6 +263,9 @@ impl System {
                     law,
                     damping,
                 } => {
+                    // For a distance stop, its points and direction are
+                    // reused when the force is applied.
+                    let mut line = None;
                     let (x, xd) = match on {
                         StopOn::Distance(a, b) => {
                             let pa = ws.point(a);
@@ -272,6 +275,7 @@ impl System {
                             let e = if l > 1e-12 { d / l } else { V3::zeros() };
                             let va = ws.body_velocity(a.body).velocity_at(&pa);
                             let vb = ws.body_velocity(b.body).velocity_at(&pb);
+                            line = Some((pa, pb, e));
                             (l, e.dot(&(vb - va)))
                         }
                         StopOn::Coordinate(k) => (q[*k], qd[*k]),
@@ -290,19 +294,20 @@ impl System {
                             + damping * pen * pend)
                             .max(0.0);
                     }
-                    // Generalised push in the direction of increasing x (sign > 0) or decreasing.
+                    // Generalised push in the direction of increasing x (sign > 0) or
+                    // decreasing. A stop out of contact (push = 0) adds nothing.
                     let push = sign * f;
-                    match on {
-                        StopOn::Distance(a, b) => {
-                            let pa = ws.point(a);
-                            let pb = ws.point(b);
-                            let d = pb - pa;
-                            let l = d.norm();
-                            let e = if l > 1e-12 { d / l } else { V3::zeros() };
-                            ws.apply_force(b.body, &pb, &(e * push));
-                            ws.apply_force(a.body, &pa, &(-e * push));
+                    if push != 0.0 {
+                        match (on, line) {
+                            (StopOn::Distance(a, b), Some((pa, pb, e))) => {
+                                ws.apply_force(b.body, &pb, &(e * push));
+                                ws.apply_force(a.body, &pa, &(-e * push));
+                            }
+                            (StopOn::Coordinate(k), _) => self.tau[*k] += push,
+                            (StopOn::Distance(..), None) => {
+                                unreachable!("a distance stop has its line")
+                            }
                         }
-                        StopOn::Coordinate(k) => self.tau[*k] += push,
                     }
                     self.out[ch] = Channel {
                         deflection: pen,
