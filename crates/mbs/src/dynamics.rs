@@ -621,3 +621,52 @@ fn update_ancestors_any(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::samples;
+    use crate::spec::JointType;
+
+    /// A 12-link chain has rows of L longer than the fixed-length kernels
+    /// (≤ 16) as well as short ones, so both paths of the factorisation and
+    /// the descendant-ordered solve are checked against a dense Cholesky.
+    #[test]
+    fn long_chain_forward_dynamics_matches_dense_solve_and_inverts() {
+        let model = samples::chain(
+            12,
+            &[JointType::Bsph, JointType::Uni12, JointType::Uni23],
+            0.4,
+        )
+        .unwrap();
+        let n = model.dof();
+        let mut ws = Workspace::new(&model);
+        assert!(
+            ws.anc_start[n] - ws.anc_start[n - 1] > 16,
+            "a row beyond the kernels"
+        );
+        let q: Vec<f64> = (0..n).map(|k| 0.3 * (1.7 * k as f64).sin()).collect();
+        let qd: Vec<f64> = (0..n).map(|k| 0.5 * (0.9 * k as f64).cos()).collect();
+        let tau: Vec<f64> = (0..n).map(|k| 0.2 * (2.3 * k as f64).sin()).collect();
+        let mut qdd = vec![0.0; n];
+        ws.forward_dynamics(&model, &q, &qd, &tau, &mut qdd)
+            .unwrap();
+        // Dense reference: H qdd = tau − C, C the inverse dynamics at qdd = 0.
+        let h = ws.mass_matrix(&model, &q);
+        let mut bias = vec![0.0; n];
+        ws.inverse_dynamics(&model, &q, &qd, &vec![0.0; n], &mut bias);
+        let rhs = DMatrix::from_fn(n, 1, |k, _| tau[k] - bias[k]);
+        let dense = h.clone().cholesky().unwrap().solve(&rhs);
+        let scale = dense.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        // Tolerance: two backward-stable factorisations of a 28×28 SPD matrix
+        // with condition number ≲ 1e4.
+        for k in 0..n {
+            assert!((qdd[k] - dense[k]).abs() <= 1e-10 * scale, "coordinate {k}");
+        }
+        let mut back = vec![0.0; n];
+        ws.inverse_dynamics(&model, &q, &qd, &qdd, &mut back);
+        for k in 0..n {
+            assert!((back[k] - tau[k]).abs() <= 1e-10, "coordinate {k}");
+        }
+    }
+}
