@@ -37,7 +37,12 @@ fn main() -> ExitCode {
 
 /// The workspace root, from this crate's manifest directory.
 pub fn project_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    // `cargo run` (the `cargo xtask` alias) sets CARGO_MANIFEST_DIR for the process:
+    // prefer it to the compile-time value, which goes stale when a checkout is copied
+    // or moved together with its target directory (cargo then reuses the old build).
+    let manifest = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from);
+    Path::new(&manifest)
         .parent()
         .expect("xtask lives one level below the workspace root")
         .to_path_buf()
