@@ -22,10 +22,11 @@ fn setup(variant: Variant) -> (Trolleybus, road::Passage, Vec<f64>) {
 
 fn run(variant: Variant, method: Method, bencher: divan::Bencher) {
     let (tb, passage, times) = setup(variant);
+    // The model's own settings (rtol 1e-6, atol 1e-6; accuracy measured in
+    // examples/convergence.rs), with the method of the case.
     let opts = Options {
         method,
-        rtol: 1e-6,
-        ..Options::default()
+        ..Trolleybus::integrator_options()
     };
     let h = tb.simulate_with(&passage, &times, &opts).expect("simulate");
     eprintln!("{variant} {method:?}: {:?}", h.stats);
