@@ -3,8 +3,9 @@
 //! * `setup`: `Model::new` on the reference set (assembly → residues → channels).
 //! * `response_full`: q, q̇, q̈ over the ŠKODA test track at 40 km/h, 9 s at 1 kHz.
 //! * `displacements`: q only, same grid.
+//! * `displacements_reused_buffer`: the same into one reused `Response`.
 //! * `sweep_1000_speeds`: q over the same grid for 1 000 speeds 30–50 km/h, one core,
-//!   one model (each speed builds its own `road::Passage`).
+//!   one model (each speed builds its own `road::Passage`; one reused `Response`).
 //! * `baseline_rk4_same_accuracy`: the in-run baseline, a fixed-step RK4 at the accuracy
 //!   the exact route reaches.
 
@@ -54,15 +55,34 @@ fn displacements(b: divan::Bencher) {
     });
 }
 
+/// q only, same grid, into one reused [`linear7::Response`] (no allocation per run:
+/// the loop of a sweep or an optimisation).
+#[divan::bench]
+fn displacements_reused_buffer(b: divan::Bencher) {
+    let model = Model::new(&samples::reference()).expect("valid");
+    let pass = passage(&model, 40.0 / 3.6);
+    let t = times();
+    let mut out = linear7::Response::default();
+    b.bench_local(|| {
+        model
+            .response_into(black_box(&pass), black_box(&t), false, &mut out)
+            .expect("ok");
+    });
+}
+
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn sweep_1000_speeds(b: divan::Bencher) {
     let model = Model::new(&samples::reference()).expect("valid");
     let t = times();
     b.bench(|| {
         let mut worst = 0.0f64;
+        // One buffer for the whole sweep, as a sweep keeps it.
+        let mut r = linear7::Response::default();
         for k in 0..1000 {
             let v = (30.0 + 20.0 * k as f64 / 999.0) / 3.6;
-            let r = model.displacements(&passage(&model, v), &t).expect("ok");
+            model
+                .response_into(&passage(&model, v), &t, false, &mut r)
+                .expect("ok");
             worst = r.q.iter().fold(worst, |w, q| w.max(q[2].abs()));
         }
         worst

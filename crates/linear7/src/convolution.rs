@@ -204,8 +204,9 @@ fn cmul<const P: usize>(x: &mut [f64; P], y: &mut [f64; P], a: &[f64; P], b: &[f
     }
 }
 
-/// The time response at the sample times.
-#[derive(Debug, Clone, PartialEq)]
+/// The time response at the sample times. `Response::default()` is an empty
+/// response, to be filled (and refilled, reusing its buffers) by [`response_into`].
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Response {
     /// Sample times (s).
     pub t: Vec<f64>,
@@ -580,6 +581,21 @@ pub fn response(
     times: &[f64],
     derivatives: bool,
 ) -> Result<Response, Linear7Error> {
+    let mut out = Response::default();
+    response_into(kernel, passage, times, derivatives, &mut out)?;
+    Ok(out)
+}
+
+/// As [`response`], written into `out`, whose buffers are cleared and reused (no
+/// allocation once they are large enough: the loop of a sweep or an optimisation).
+/// On error `out` is left unchanged.
+pub fn response_into(
+    kernel: &Kernel,
+    passage: &Passage,
+    times: &[f64],
+    derivatives: bool,
+    out: &mut Response,
+) -> Result<(), Linear7Error> {
     let nw = kernel.beta.len();
     if passage.tyres().len() != nw {
         return Err(Linear7Error::TyreCount {
@@ -614,14 +630,15 @@ pub fn response(
         }
     }
     // Exactly 7 channels when every mode is underdamped; 7..14 otherwise.
-    Ok(match kernel.lambda.len() {
-        0..=7 => run::<7>(kernel, passage, times, derivatives),
-        8 => run::<8>(kernel, passage, times, derivatives),
-        9 | 10 => run::<10>(kernel, passage, times, derivatives),
-        11 | 12 => run::<12>(kernel, passage, times, derivatives),
-        13 | 14 => run::<14>(kernel, passage, times, derivatives),
-        _ => run::<16>(kernel, passage, times, derivatives),
-    })
+    match kernel.lambda.len() {
+        0..=7 => run::<7>(kernel, passage, times, derivatives, out),
+        8 => run::<8>(kernel, passage, times, derivatives, out),
+        9 | 10 => run::<10>(kernel, passage, times, derivatives, out),
+        11 | 12 => run::<12>(kernel, passage, times, derivatives, out),
+        13 | 14 => run::<14>(kernel, passage, times, derivatives, out),
+        _ => run::<16>(kernel, passage, times, derivatives, out),
+    }
+    Ok(())
 }
 
 /// Samples per block of the free-decay loop: within a block nothing is called, so the
@@ -719,7 +736,8 @@ fn run<const P: usize>(
     passage: &Passage,
     times: &[f64],
     derivatives: bool,
-) -> Response {
+    resp: &mut Response,
+) {
     let nw = kernel.beta.len();
     let nc = kernel.lambda.len();
     // Tyres with identical excitation (a rear twin under profiles that span it) share
@@ -770,14 +788,20 @@ fn run<const P: usize>(
         budget: MAX_PIECES,
     };
     let ns = times.len();
-    let mut resp = Response {
-        t: times.to_vec(),
-        q: Vec::with_capacity(ns),
-        qd: Vec::with_capacity(if derivatives { ns } else { 0 }),
-        qdd: Vec::with_capacity(if derivatives { ns } else { 0 }),
-        excitation: vec![Vec::new(); nw],
-        unconverged: 0,
-    };
+    resp.t.clear();
+    resp.t.extend_from_slice(times);
+    for v in [&mut resp.q, &mut resp.qd, &mut resp.qdd] {
+        v.clear();
+    }
+    resp.q.reserve(ns);
+    if derivatives {
+        resp.qd.reserve(ns);
+        resp.qdd.reserve(ns);
+    }
+    resp.excitation.resize_with(nw, Vec::new);
+    resp.excitation.truncate(nw);
+    resp.excitation.iter_mut().for_each(Vec::clear);
+    resp.unconverged = 0;
     let m = &*kernel.maps;
     let mut decay = Decay::<P>::new(lr, li, nc);
     let mut blocks = Blocks::<P> {
@@ -805,7 +829,7 @@ fn run<const P: usize>(
                 &mut ei,
                 &mut decay,
                 m,
-                &mut resp,
+                resp,
                 derivatives,
                 &mut blocks,
             );
@@ -893,5 +917,4 @@ fn run<const P: usize>(
         n += 1;
     }
     resp.unconverged = work.unconverged;
-    resp
 }

@@ -219,6 +219,20 @@ impl Model {
         convolution::response(&self.kernel, passage, times, false)
     }
 
+    /// As [`Self::response`] (`derivatives` true) or [`Self::displacements`] (false),
+    /// written into `out`, whose buffers are reused: a sweep or an optimisation loop
+    /// that keeps one [`Response`] allocates nothing once it is large enough.
+    /// On error `out` is left unchanged.
+    pub fn response_into(
+        &self,
+        passage: &Passage,
+        times: &[f64],
+        derivatives: bool,
+        out: &mut Response,
+    ) -> Result<(), Linear7Error> {
+        convolution::response_into(&self.kernel, passage, times, derivatives, out)
+    }
+
     /// Time history of a derived output over a response.
     pub fn output(&self, resp: &Response, output: Output) -> Result<Vec<f64>, Linear7Error> {
         outputs::time_history(&self.matrices, resp, output)

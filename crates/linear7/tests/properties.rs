@@ -283,3 +283,70 @@ fn a_sample_does_not_depend_on_the_other_sample_times() {
         }
     }
 }
+
+#[test]
+fn a_reused_response_buffer_gives_the_fresh_result() {
+    // One buffer through runs that shrink and grow it, switch derivatives on and
+    // off and change the passage: each time exactly the fresh call's numbers (the
+    // same code path on cleared buffers, so bit-for-bit; compared within 1e-15 of
+    // peak all the same), no leftover samples or excitation entries.
+    let model = Model::new(&samples::reference()).unwrap();
+    let passage = |v: f64| {
+        road::Passage::new(
+            road::Track::skoda_vyzkum(),
+            road::Motion::constant(v).unwrap(),
+            model.tyres(),
+        )
+        .unwrap()
+    };
+    let grid = |n: usize, dt: f64| (0..n).map(|k| k as f64 * dt).collect::<Vec<_>>();
+    let mut out = linear7::Response::default();
+    for (v, times, derivatives) in [
+        (11.1, grid(9001, 1e-3), true),
+        (8.0, grid(700, 7e-3), false),
+        (13.0, grid(3000, 2e-3), true),
+        (11.1, grid(10, 0.5), false),
+    ] {
+        let p = passage(v);
+        model
+            .response_into(&p, &times, derivatives, &mut out)
+            .unwrap();
+        let fresh = if derivatives {
+            model.response(&p, &times).unwrap()
+        } else {
+            model.displacements(&p, &times).unwrap()
+        };
+        assert_eq!(out.t.len(), fresh.t.len());
+        assert_eq!(out.q.len(), fresh.q.len());
+        assert_eq!(out.qd.len(), fresh.qd.len());
+        assert_eq!(out.qdd.len(), fresh.qdd.len());
+        assert_eq!(out.excitation.len(), fresh.excitation.len());
+        for (a, b) in out.excitation.iter().zip(&fresh.excitation) {
+            assert_eq!(a.len(), b.len());
+        }
+        for (a, b) in [
+            (&out.q, &fresh.q),
+            (&out.qd, &fresh.qd),
+            (&out.qdd, &fresh.qdd),
+        ] {
+            let peak = b.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+                assert!((x - y).abs() <= 1e-15 * peak, "{x} vs {y}");
+            }
+        }
+    }
+    // A bad call leaves the buffer as it was (the same bits: nothing was written).
+    let bits = |r: &linear7::Response| -> Vec<u64> {
+        r.t.iter()
+            .chain(r.q.iter().flatten())
+            .map(|x| x.to_bits())
+            .collect()
+    };
+    let before = bits(&out);
+    assert!(
+        model
+            .response_into(&passage(11.1), &[0.0, -1.0], false, &mut out)
+            .is_err()
+    );
+    assert_eq!(bits(&out), before);
+}
