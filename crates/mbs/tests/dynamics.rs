@@ -30,7 +30,9 @@ fn random_tree(seed: &[f64], parents: &[usize], kinds: &[usize]) -> Model {
     for (k, (&p, &kind)) in parents.iter().zip(kinds).enumerate() {
         let a = 1.0 + next();
         let b = 1.0 + next();
-        let c = (a + b) * (0.3 + 0.6 * next());
+        // Strictly inside the triangle inequality whatever a and b: |a − b| < c < a + b
+        // (c = (a + b)·u alone let a exceed b + c, e.g. a 1.97, b 1.01, c 0.94).
+        let c = (a - b).abs() + 2.0 * a.min(b) * (0.1 + 0.8 * next());
         let r = mbs::spatial::bryant(&[next() * 3.0, next() * 3.0, next() * 3.0]);
         let i =
             r * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(a, b, c)) * r.transpose();
