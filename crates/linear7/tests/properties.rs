@@ -108,15 +108,16 @@ proptest! {
                     // The one-LU monomial solution of (13), with t_r the products of the
                     // other factors: limited by the condition number of (13) (≈ 2e7 in σ)
                     // times the interpolation error of the cofactor coefficients: ≈ 7e-11
-                    // of the largest entry for the reference set; bound 1e-8 for random
-                    // sets whose roots spread further. (With t_r from dividing the
+                    // of the largest entry for the reference set (cond 1.9e7); bound
+                    // 1e-15 · cond for random sets whose roots spread further (cond up
+                    // to ≈ 5e8 seen). (With t_r from dividing the
                     // interpolated D̂ it was ≈ 3e-5: D̂'s remainder, ≈ 2e-8, amplified.)
                     let sigma = s / model.determinants.rho;
                     let num = linear7::poly::eval(&model.determinants.adj[j * 7 + i], sigma);
                     let den = linear7::poly::eval(&model.determinants.d, sigma);
                     let ratio = num / den / (model.determinants.rho * model.determinants.rho);
                     let pfc = model.coefficient_residues.eval(&model.quadratics, j, i, s);
-                    prop_assert!((pfc - ratio).norm() <= 1e-8 * scale, "coefficient route ({j},{i}) at {s}: rel {:e}, vs true {:e}", (pfc - ratio).norm() / scale, (pfc - inv[j * 7 + i]).norm() / scale);
+                    prop_assert!((pfc - ratio).norm() <= 1e-15 * model.diagnostics.residue_condition * scale, "coefficient route ({j},{i}) at {s}: rel {:e}, vs true {:e}", (pfc - ratio).norm() / scale, (pfc - inv[j * 7 + i]).norm() / scale);
                 }
             }
         }
@@ -128,9 +129,12 @@ proptest! {
         // The bound: ≤ 1e-9 relative.
         prop_assert!(model.diagnostics.routes_difference <= 1e-9, "{:?}", model.diagnostics);
         prop_assert!(model.diagnostics.rank1_residual <= 1e-9);
-        // The one-LU monomial solution of (13) against the modal route: condition
-        // (≈ 2e7) times coefficient interpolation error; 2.6e-10 for the reference set.
-        prop_assert!(model.diagnostics.coefficient_route_difference <= 1e-8, "{:?}", model.diagnostics);
+        // The one-LU monomial solution of (13) against the modal route: its forward error
+        // is the condition number of (13) times the interpolation error of the cofactor
+        // coefficients (≈ 1e-17 relative per unit of condition: 2.6e-10 at cond 1.9e7 for
+        // the reference set, 1.6e-8 at cond 5.2e8 for a random set); bound 1e-15 · cond.
+        let d = &model.diagnostics;
+        prop_assert!(d.coefficient_route_difference <= 1e-15 * d.residue_condition, "{:?}", d);
     }
 
     #[test]
