@@ -593,7 +593,37 @@ impl System {
             .collect()
     }
 
+    /// World positions (m) of several markers at state y, with one kinematics pass
+    /// (`marker_position` per marker would repeat it): `(body, marker)` pairs, `None`
+    /// for the body frame's origin.
+    ///
+    /// # Errors
+    /// A wrong state length, or an unknown body or marker name.
+    pub fn marker_positions(
+        &mut self,
+        markers: &[(&str, Option<&str>)],
+        y: &[f64],
+    ) -> Result<Vec<[f64; 3]>> {
+        let n = self.dof();
+        self.check_len("y", y, 2 * n)?;
+        let attach = markers
+            .iter()
+            .map(|&(body, marker)| self.marker_attach(body, marker))
+            .collect::<Result<Vec<_>>>()?;
+        self.ws.kinematics(&self.model, &y[..n], &y[n..2 * n]);
+        Ok(attach
+            .iter()
+            .map(|a| {
+                let p = self.ws.point(a);
+                [p.x, p.y, p.z]
+            })
+            .collect())
+    }
+
     /// World position (m) of a marker at state y.
+    ///
+    /// # Errors
+    /// A wrong state length, or an unknown body or marker name.
     pub fn marker_position(
         &mut self,
         body: &str,
@@ -602,6 +632,14 @@ impl System {
     ) -> Result<[f64; 3]> {
         let n = self.dof();
         self.check_len("y", y, 2 * n)?;
+        let a = self.marker_attach(body, marker)?;
+        self.ws.kinematics(&self.model, &y[..n], &y[n..2 * n]);
+        let p = self.ws.point(&a);
+        Ok([p.x, p.y, p.z])
+    }
+
+    /// The attachment of a named marker (or a body origin).
+    fn marker_attach(&self, body: &str, marker: Option<&str>) -> Result<crate::model::Attach> {
         let b = self
             .model
             .body_index(body)
@@ -623,13 +661,11 @@ impl System {
                     name: m.into(),
                 })?,
         };
-        self.ws.kinematics(&self.model, &y[..n], &y[n..2 * n]);
-        let p = self.ws.point(&crate::model::Attach {
+        debug_assert!(b != NONE);
+        Ok(crate::model::Attach {
             body: b,
             pos,
             rot: crate::spatial::M3::identity(),
-        });
-        debug_assert!(b != NONE);
-        Ok([p.x, p.y, p.z])
+        })
     }
 }

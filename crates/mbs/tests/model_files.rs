@@ -254,3 +254,41 @@ fn table_extrapolation_error_names_element_and_time() {
         Err(MbsError::NonFinite { .. })
     ));
 }
+
+#[test]
+fn marker_positions_equal_one_marker_position_each_and_name_bad_markers() {
+    // One kinematics pass for many markers against a pass per marker, at a
+    // displaced, moving state: the same arithmetic, so equal to round-off
+    // (bound 1e-12 m on positions of order 1 m).
+    let mut sys = System::flat(Model::from_file(&example_path()).unwrap());
+    let n = sys.model().dof();
+    let mut y: Vec<f64> = sys.model().q0().to_vec();
+    for (k, q) in y.iter_mut().enumerate() {
+        *q += 0.01 * (k as f64 + 1.0);
+    }
+    y.extend((0..n).map(|k| 0.1 * k as f64));
+    let markers = [
+        ("chassis", Some("spring_top")),
+        ("axle", Some("damper_seat")),
+        ("wheel", Some("centre")),
+        ("wheel", None),
+    ];
+    let all = sys.marker_positions(&markers, &y).unwrap();
+    assert_eq!(all.len(), markers.len());
+    for (&(body, marker), p) in markers.iter().zip(&all) {
+        let one = sys.marker_position(body, marker, &y).unwrap();
+        for i in 0..3 {
+            assert!(
+                (one[i] - p[i]).abs() <= 1e-12,
+                "{body}/{marker:?}: {one:?} vs {p:?}"
+            );
+        }
+    }
+    let err = sys
+        .marker_positions(
+            &[("chassis", Some("spring_top")), ("axle", Some("nope"))],
+            &y,
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("nope"), "{err}");
+}

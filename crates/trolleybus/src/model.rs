@@ -792,31 +792,40 @@ impl Trolleybus {
     }
 
     fn spring_lengths_at(&self, sys: &mut System, y: &[f64]) -> Result<Vec<f64>, TrolleybusError> {
-        let mut v = Vec::new();
+        // Both ends of every air spring, from one kinematics pass.
+        let mut ends: Vec<(&str, Option<&str>)> = Vec::new();
         for e in self.model.spec().elements.iter() {
             if let ElementSpec::SpringDamper { name, a, b, .. } = e
                 && name.starts_with("air_spring.")
             {
-                let pa = sys.marker_position(&a.body, a.marker.as_deref(), y)?;
-                let pb = sys.marker_position(&b.body, b.marker.as_deref(), y)?;
-                v.push((Vector3::from(pa) - Vector3::from(pb)).norm());
+                ends.push((&a.body, a.marker.as_deref()));
+                ends.push((&b.body, b.marker.as_deref()));
             }
         }
-        Ok(v)
+        let p = sys.marker_positions(&ends, y)?;
+        Ok(p.chunks_exact(2)
+            .map(|ab| (Vector3::from(ab[0]) - Vector3::from(ab[1])).norm())
+            .collect())
     }
 
     /// [φ, θ, z, z1, z2, z3, φ3] absolute (not yet relative to equilibrium).
     fn paper_outputs(&self, sys: &mut System, y: &[f64]) -> Result<[f64; 7], TrolleybusError> {
         let rx = self.model.coordinate_index("car_body", 3).unwrap_or(0);
         let ry = self.model.coordinate_index("car_body", 4).unwrap_or(0);
-        let z = sys.marker_position("car_body", Some("sprung_cog"), y)?[2];
-        let z1 = sys.marker_position("front_wheel_left", Some("centre"), y)?[2];
-        let z2 = sys.marker_position("front_wheel_right", Some("centre"), y)?[2];
-        let z3 = sys.marker_position("rear_axle", Some("centre"), y)?[2];
-        let l = sys.marker_position("rear_axle", Some("roll.left"), y)?;
-        let r = sys.marker_position("rear_axle", Some("roll.right"), y)?;
+        let p = sys.marker_positions(
+            &[
+                ("car_body", Some("sprung_cog")),
+                ("front_wheel_left", Some("centre")),
+                ("front_wheel_right", Some("centre")),
+                ("rear_axle", Some("centre")),
+                ("rear_axle", Some("roll.left")),
+                ("rear_axle", Some("roll.right")),
+            ],
+            y,
+        )?;
+        let (l, r) = (p[4], p[5]);
         let phi3 = (l[2] - r[2]).atan2(l[1] - r[1]);
-        Ok([y[rx], y[ry], z, z1, z2, z3, phi3])
+        Ok([y[rx], y[ry], p[0][2], p[1][2], p[2][2], p[3][2], phi3])
     }
 
     /// Vertical acceleration (m/s²) of the seat CoG from (q, q̇, q̈): the second
