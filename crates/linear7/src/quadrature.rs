@@ -92,49 +92,33 @@ mod tests {
 
     #[test]
     fn rules_are_exact_for_their_polynomial_degrees() {
-        // K15 is exact to degree 22, G7 to degree 13: ∫x^d = 2/(d+1) for even d, 0 odd.
-        // Tolerance 1e-14: sums of 15 terms of size ≤ 1, a few ε each.
-        let n = nodes();
-        for d in 0..=22 {
-            let exact = if d % 2 == 0 {
-                2.0 / (d as f64 + 1.0)
-            } else {
-                0.0
-            };
-            let k: f64 = n.iter().map(|(x, wk, _)| wk * x.powi(d)).sum();
-            assert!(
-                (k - exact).abs() < 1e-14,
-                "Kronrod degree {d}: {k} vs {exact}"
-            );
-            if d <= 13 {
-                let g: f64 = n.iter().map(|(x, _, wg)| wg * x.powi(d)).sum();
+        // K15 is exact to degree 22, G7 to degree 13; K11 to degree 16, G5 to 9.
+        // ∫x^d = 2/(d+1) for even d, 0 odd. Tolerance 1e-14: sums of ≤ 15 terms of
+        // size ≤ 1, a few ε each.
+        fn exact_to(n: &[(f64, f64, f64)], kronrod: i32, gauss: i32, name: &str) {
+            for d in 0..=kronrod {
+                let exact = if d % 2 == 0 {
+                    2.0 / f64::from(d + 1)
+                } else {
+                    0.0
+                };
+                let k: f64 = n.iter().map(|(x, wk, _)| wk * x.powi(d)).sum();
                 assert!(
-                    (g - exact).abs() < 1e-14,
-                    "Gauss degree {d}: {g} vs {exact}"
+                    (k - exact).abs() < 1e-14,
+                    "{name} Kronrod degree {d}: {k} vs {exact}"
                 );
+                if d <= gauss {
+                    let g: f64 = n.iter().map(|(x, _, wg)| wg * x.powi(d)).sum();
+                    assert!(
+                        (g - exact).abs() < 1e-14,
+                        "{name} Gauss degree {d}: {g} vs {exact}"
+                    );
+                }
             }
         }
-        // K11 is exact to degree 16, G5 to degree 9.
+        exact_to(&nodes(), 22, 13, "G7/K15");
         let n = nodes11();
-        for d in 0..=16 {
-            let exact = if d % 2 == 0 {
-                2.0 / (d as f64 + 1.0)
-            } else {
-                0.0
-            };
-            let k: f64 = n.iter().map(|(x, wk, _)| wk * x.powi(d)).sum();
-            assert!(
-                (k - exact).abs() < 1e-14,
-                "Kronrod 11 degree {d}: {k} vs {exact}"
-            );
-            if d <= 9 {
-                let g: f64 = n.iter().map(|(x, _, wg)| wg * x.powi(d)).sum();
-                assert!(
-                    (g - exact).abs() < 1e-14,
-                    "Gauss 5 degree {d}: {g} vs {exact}"
-                );
-            }
-        }
+        exact_to(&n, 16, 9, "G5/K11");
         // … and no further: x¹⁸ is not integrated exactly.
         let k18: f64 = n.iter().map(|(x, wk, _)| wk * x.powi(18)).sum();
         assert!((k18 - 2.0 / 19.0).abs() > 1e-7);

@@ -125,6 +125,26 @@ pub struct BodyMode {
     pub dominant: String,
 }
 
+/// A mode's kinetic-energy content from its per-coordinate parts under M
+/// (`parts[i]` = v̄_i (M v)_i, reduced coordinates): the shares of the car body's
+/// z, θ, φ (`body`) and the name of the coordinate with the largest part.
+fn energy_content(
+    parts: &[f64],
+    body: [Option<usize>; 3],
+    keep: &[usize],
+    names: &[String],
+) -> ([f64; 3], String) {
+    let total: f64 = parts.iter().sum();
+    let share = |i: Option<usize>| i.map_or(0.0, |i| parts[i] / total);
+    let top = (0..parts.len())
+        .max_by(|&a, &b| parts[a].total_cmp(&parts[b]))
+        .unwrap_or(0);
+    (
+        [share(body[0]), share(body[1]), share(body[2])],
+        names.get(keep[top]).cloned().unwrap_or_default(),
+    )
+}
+
 /// A linearisation without the free wheel spins.
 struct Reduced {
     lin: mbs::Linearization,
@@ -913,18 +933,14 @@ impl Trolleybus {
             let mv: Vec<nalgebra::Complex<f64>> = (0..v.len())
                 .map(|i| (0..v.len()).map(|j| v[j] * reduced.m[(i, j)]).sum())
                 .collect();
-            let part = |i: usize| (v[i].conj() * mv[i]).re;
-            let total: f64 = (0..v.len()).map(part).sum();
-            let share = |i: Option<usize>| i.map_or(0.0, |i| part(i) / total);
-            let top = (0..v.len())
-                .max_by(|&a, &b| part(a).total_cmp(&part(b)))
-                .unwrap_or(0);
+            let parts: Vec<f64> = (0..v.len()).map(|i| (v[i].conj() * mv[i]).re).collect();
+            let (body_share, dominant) = energy_content(&parts, body, &keep, names);
             out.push(BodyMode {
                 frequency: m.frequency,
                 damped_frequency: m.damped_frequency,
                 damping_ratio: m.damping_ratio,
-                body_share: [share(body[0]), share(body[1]), share(body[2])],
-                dominant: names.get(keep[top]).cloned().unwrap_or_default(),
+                body_share,
+                dominant,
             });
         }
         Ok(out)
@@ -949,17 +965,14 @@ impl Trolleybus {
         for (c, f) in freqs.iter().enumerate() {
             let v = shapes.column(c);
             let mv = &reduced.m * v;
-            let total: f64 = v.dot(&mv);
-            let share = |i: Option<usize>| i.map_or(0.0, |i| v[i] * mv[i] / total);
-            let top = (0..v.len())
-                .max_by(|&a, &b| (v[a] * mv[a]).total_cmp(&(v[b] * mv[b])))
-                .unwrap_or(0);
+            let parts: Vec<f64> = (0..v.len()).map(|i| v[i] * mv[i]).collect();
+            let (body_share, dominant) = energy_content(&parts, body, &keep, names);
             out.push(BodyMode {
                 frequency: *f,
                 damped_frequency: *f,
                 damping_ratio: 0.0,
-                body_share: [share(body[0]), share(body[1]), share(body[2])],
-                dominant: names.get(keep[top]).cloned().unwrap_or_default(),
+                body_share,
+                dominant,
             });
         }
         Ok(out)

@@ -96,6 +96,25 @@ fn linear_variant_keeps_the_nonlinear_equilibrium() {
     }
 }
 
+/// In the 47-DOF model: the lowest mode (above 0.05 Hz) whose largest body share,
+/// over 0.3, is bounce, pitch, roll respectively.
+fn body_modes(modes: &[trolleybus::BodyMode]) -> [trolleybus::BodyMode; 3] {
+    let mut out: [Option<trolleybus::BodyMode>; 3] = [None, None, None];
+    for m in modes.iter().filter(|m| m.frequency >= 0.05) {
+        let (k, v) = m
+            .body_share
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(k, v)| (k, *v))
+            .expect("three shares");
+        if v > 0.3 && out[k].is_none() {
+            out[k] = Some(m.clone());
+        }
+    }
+    out.map(|m| m.expect("a bounce, a pitch and a roll mode"))
+}
+
 #[test]
 fn three_lowest_body_modes_match_the_7dof_model_within_5_percent() {
     let d = data();
@@ -120,23 +139,7 @@ fn three_lowest_body_modes_match_the_7dof_model_within_5_percent() {
         };
         seven_body[k] = f7[c];
     }
-    // In the 47-DOF model: the lowest mode dominated by each body coordinate.
-    let mut mbs_body = [f64::NAN; 3];
-    for m in &modes {
-        if m.frequency < 0.05 {
-            continue;
-        }
-        let s = m.body_share;
-        let (k, v) = s
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .map(|(k, v)| (k, *v))
-            .expect("three shares");
-        if v > 0.3 && mbs_body[k].is_nan() {
-            mbs_body[k] = m.frequency;
-        }
-    }
+    let mbs_body = body_modes(&modes).map(|m| m.frequency);
     eprintln!("body modes (Hz) [bounce, pitch, roll]: 47-DOF {mbs_body:?}, 7-DOF {seven_body:?}");
     // The bound: 5 %. The models differ by the rods, bushings, mounts
     // and seat, which the lumping makes rigid, and by the lateral motion the
@@ -288,21 +291,9 @@ fn damped_body_modes_match_linear7_within_5_percent() {
             seven_zeta[k] = m.damping_ratio;
         }
     }
-    let mut tree = [f64::NAN; 3];
-    let mut tree_zeta = [f64::NAN; 3];
-    for m in &modes {
-        let (k, v) = m
-            .body_share
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .map(|(k, v)| (k, *v))
-            .expect("three shares");
-        if v > 0.3 && tree[k].is_nan() {
-            tree[k] = m.frequency;
-            tree_zeta[k] = m.damping_ratio;
-        }
-    }
+    let body = body_modes(&modes);
+    let tree = body.clone().map(|m| m.frequency);
+    let tree_zeta = body.map(|m| m.damping_ratio);
     eprintln!(
         "damped body modes [bounce, pitch, roll]: 47-DOF {tree:?} ζ {tree_zeta:?}, 7-DOF {seven:?} ζ {seven_zeta:?}"
     );
