@@ -1,7 +1,7 @@
 //! Integrator benchmarks: the stiff 47-DOF chain of
 //! `mbs::ode::samples::StiffChain` (one light rod mode at λ ≈ −2 900 s⁻¹)
 //! over 9 s with three base bumps, rtol 1e-6, output every 1 ms, DOPRI5 vs
-//! ESDIRK (finite-difference and analytic Jacobian). The work statistics of
+//! ESDIRK (finite-difference and analytic Jacobian) vs BDF (analytic). The work statistics of
 //! each configuration are printed once before timing.
 
 use mbs::ode::samples::StiffChain;
@@ -15,10 +15,11 @@ fn main() {
     divan::main();
 }
 
-const CASES: [(&str, Method, bool); 3] = [
+const CASES: [(&str, Method, bool); 4] = [
     ("dopri5", Method::Dopri5, false),
     ("esdirk_fd_jacobian", Method::Esdirk, false),
     ("esdirk_analytic_jacobian", Method::Esdirk, true),
+    ("bdf_analytic_jacobian", Method::Bdf, true),
 ];
 
 fn run(mut chain: StiffChain, method: Method) -> Solution {
@@ -47,6 +48,11 @@ fn chain47_9s_esdirk_fd_jacobian() -> Solution {
 #[divan::bench(sample_count = 10)]
 fn chain47_9s_esdirk_analytic_jacobian() -> Solution {
     run(StiffChain::benchmark(true), Method::Esdirk)
+}
+
+#[divan::bench(sample_count = 10)]
+fn chain47_9s_bdf_analytic_jacobian() -> Solution {
+    run(StiffChain::benchmark(true), Method::Bdf)
 }
 
 /// The same runs with the dense (≈ µs) right-hand side, closer to the cost

@@ -187,7 +187,7 @@ impl OdeSystem for Harmonic {
 fn harmonic_oscillator_matches_closed_form() {
     let omega = 3.0;
     let times: Vec<f64> = (0..=200).map(|k| 0.05 * f64::from(k)).collect();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             rtol: 1e-10,
@@ -308,7 +308,7 @@ fn damped_linear_system_matches_matrix_exponential() {
     let a = damped_chain();
     let y0 = [0.01, -0.02, 0.03, 0.0, 0.1, 0.0];
     let times: Vec<f64> = (1..=40).map(|k| 0.025 * f64::from(k)).collect();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             rtol: 1e-9,
@@ -342,7 +342,7 @@ fn dense_output_between_steps_is_accurate() {
     // inside each step: the dense output alone produces these values.
     let omega = 3.0;
     let times: Vec<f64> = (0..=1000).map(|k| 0.002 * f64::from(k)).collect();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             rtol: 1e-6,
@@ -385,7 +385,7 @@ fn error_scales_with_tolerance() {
     // global error by at least 1e2 (a factor 10 of slack for the
     // controller's non-asymptotic behaviour).
     let omega = 3.0;
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let err = |rtol: f64| {
             let opts = Options {
                 method,

@@ -54,6 +54,7 @@ fn benchmark_configuration_is_accurate() {
         (Method::Dopri5, false),
         (Method::Esdirk, false),
         (Method::Esdirk, true),
+        (Method::Bdf, true),
     ] {
         let sol = run(method, 1e-6, 1e-9, analytic);
         let err = max_displacement_error(&sol, &reference);

@@ -113,7 +113,7 @@ fn empty_output_is_an_empty_solution() {
 
 #[test]
 fn system_error_names_the_time() {
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let mut sys = Blowup {
             nan_after: None,
             err_after: Some(0.5),
@@ -134,7 +134,7 @@ fn system_error_names_the_time() {
 
 #[test]
 fn nan_right_hand_side_is_non_finite_at_its_time() {
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let mut sys = Blowup {
             nan_after: Some(0.5),
             err_after: None,
@@ -158,7 +158,7 @@ fn nan_right_hand_side_is_non_finite_at_its_time() {
 #[test]
 fn blow_up_is_a_step_size_underflow_near_the_singularity() {
     // y' = y², y(0) = 1: y = 1/(1 − t) is singular at t = 1.
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             ..Options::default()

@@ -61,7 +61,7 @@ fn bouncing_ball_hits_the_closed_form_times() {
     let exact = bounce_times(h0, e, t_end);
     assert_eq!(exact.len(), 6, "the scenario has six impacts before 3 s");
     let times: Vec<f64> = (1..=300).map(|k| 0.01 * f64::from(k)).collect();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             rtol: 1e-10,
@@ -108,7 +108,7 @@ fn bouncing_ball_hits_the_closed_form_times() {
 fn stop_event_ends_the_solution_at_the_event() {
     let times: Vec<f64> = (1..=100).map(|k| 0.01 * f64::from(k)).collect();
     let t1 = (2.0 / G).sqrt();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             ..Options::default()
@@ -119,9 +119,17 @@ fn stop_event_ends_the_solution_at_the_event() {
         };
         let sol = integrate(&mut ball, 0.0, &[1.0, 0.0], &times, &[], &opts).expect("integrates");
         assert_eq!(sol.events.len(), 1);
-        // rtol 1e-6 on a quadratic: the root is exact to the 1e-12 tolerance;
-        // 1e-9 s leaves room for round-off.
-        assert!((sol.events[0].t - t1).abs() < 1e-9);
+        // rtol 1e-6 on a quadratic: the Runge–Kutta methods integrate it
+        // exactly, so the root is exact to the 1e-12 tolerance; 1e-9 s leaves
+        // room for round-off. The BDF starts at order 1, whose local error
+        // h²g/2 is not zero: a global error of the tolerance's size
+        // (measured 5.6e-8 s), 1e-6 s.
+        let tol = if method == Method::Bdf { 1e-6 } else { 1e-9 };
+        assert!(
+            (sol.events[0].t - t1).abs() < tol,
+            "{method:?}: event at {:e} s from t1",
+            sol.events[0].t - t1
+        );
         let last = *sol.t.last().expect("outputs before the impact");
         assert!(last <= sol.events[0].t);
         assert_eq!(sol.t.len(), (t1 / 0.01).floor() as usize);
@@ -155,7 +163,7 @@ fn pulse_exact(t: f64) -> f64 {
 #[test]
 fn landing_on_breakpoints_pays() {
     let times: Vec<f64> = (1..=40).map(|k| 0.1 * f64::from(k)).collect();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             rtol: 1e-8,
@@ -238,7 +246,7 @@ fn mode_switching_contact_matches_closed_form() {
         .flat_map(|k| [t1 + f64::from(k) * cycle, t1 + tau + f64::from(k) * cycle])
         .collect();
     let times: Vec<f64> = (1..=100).map(|k| 0.01 * f64::from(k)).collect();
-    for method in [Method::Dopri5, Method::Esdirk] {
+    for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
         let opts = Options {
             method,
             rtol: 1e-10,

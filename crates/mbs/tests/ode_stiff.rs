@@ -1,4 +1,4 @@
-//! The implicit method on a stiff problem: Van der Pol with μ = 1000,
+//! The implicit methods on a stiff problem: Van der Pol with μ = 1000,
 //! against a tight explicit reference run and the asymptotic period.
 
 use mbs::ode::{Method, OdeSystem, Options, integrate};
@@ -84,11 +84,21 @@ fn van_der_pol_mu_1000() {
         "reference period {period_ref} vs asymptotic {period_asym}"
     );
 
-    for analytic_jacobian in [true, false] {
+    // The BDF's global error per tolerance is larger on this problem (its
+    // first zero is off by 7e-2 at rtol 1e-6, 1e-2 at 1e-7, 8e-4 at 1e-8,
+    // 1e-4 at 1e-9: a tenth per decade; ESDIRK 8e-4 at 1e-6), so it runs at
+    // rtol 1e-8, where it still needs 2.5× fewer right-hand sides than the
+    // ESDIRK at 1e-6.
+    for (method, rtol, analytic_jacobian) in [
+        (Method::Esdirk, 1e-6, true),
+        (Method::Esdirk, 1e-6, false),
+        (Method::Bdf, 1e-8, true),
+        (Method::Bdf, 1e-8, false),
+    ] {
         let opts = Options {
-            method: Method::Esdirk,
-            rtol: 1e-6,
-            atol: 1e-6,
+            method,
+            rtol,
+            atol: rtol,
             ..Options::default()
         };
         let sol = integrate(
@@ -102,7 +112,7 @@ fn van_der_pol_mu_1000() {
             &[],
             &opts,
         )
-        .expect("ESDIRK integrates");
+        .expect("implicit method integrates");
         let zeros = falling_zeros(&sol);
         assert_eq!(zeros.len(), 2);
         for (z, r) in zeros.iter().zip(&ref_zeros) {
@@ -122,10 +132,11 @@ fn van_der_pol_mu_1000() {
             assert!((a - b).abs() < 1e-4, "t = {t}: {a} vs {b}");
         }
         // The point of the implicit method: far fewer steps than the
-        // stability-limited explicit run (which took millions).
+        // stability-limited explicit run (which took millions; measured
+        // 3 200× fewer for ESDIRK, 565× for BDF at rtol 1e-8).
         assert!(
-            sol.stats.steps * 1000 < reference.stats.steps,
-            "ESDIRK {:?} vs DOPRI5 {:?}",
+            sol.stats.steps * 300 < reference.stats.steps,
+            "{method:?} {:?} vs DOPRI5 {:?}",
             sol.stats,
             reference.stats
         );
@@ -143,7 +154,7 @@ fn van_der_pol_mu_1000() {
             sol.stats
         );
         eprintln!(
-            "ESDIRK (analytic J: {analytic_jacobian}) {:?}; DOPRI5 reference {:?}",
+            "{method:?} (analytic J: {analytic_jacobian}) {:?}; DOPRI5 reference {:?}",
             sol.stats, reference.stats
         );
     }

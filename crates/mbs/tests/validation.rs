@@ -321,27 +321,30 @@ fn quarter_car_over_obstacle_with_lift_off_matches_separate_reference() {
     // ≈ 1e-12 s error, amplified by the force jump c_t·δ̇ on touchdown.
     assert!(worst < 1e-7, "largest difference {worst} m");
 
-    // The implicit integrator with the element-assembled Jacobian on the same
-    // problem, at a working tolerance.
-    let implicit = Options {
-        method: Method::Esdirk,
-        rtol: 1e-8,
-        atol: 1e-10,
-        ..Options::default()
-    };
-    let run_i = sys.simulate(0.0, &y0, &times, &implicit).unwrap();
-    let mut worst_i: f64 = 0.0;
-    for (k, yr) in out.iter().enumerate() {
-        worst_i = worst_i
-            .max((run_i.y[k][0] - yr[0]).abs())
-            .max((run_i.y[k][0] + run_i.y[k][1] - yr[1]).abs());
+    // The implicit integrators with the element-assembled Jacobian on the
+    // same problem, at a working tolerance.
+    for method in [Method::Esdirk, Method::Bdf] {
+        let implicit = Options {
+            method,
+            rtol: 1e-8,
+            atol: 1e-10,
+            ..Options::default()
+        };
+        let run_i = sys.simulate(0.0, &y0, &times, &implicit).unwrap();
+        let mut worst_i: f64 = 0.0;
+        for (k, yr) in out.iter().enumerate() {
+            worst_i = worst_i
+                .max((run_i.y[k][0] - yr[0]).abs())
+                .max((run_i.y[k][0] + run_i.y[k][1] - yr[1]).abs());
+        }
+        eprintln!(
+            "quarter car, {method:?} rtol 1e-8: worst {worst_i} m, stats {:?}",
+            run_i.stats
+        );
+        // Tolerance 1e-7 m (measured 1.4e-8 ESDIRK): rtol 1e-8 on O(0.05 m)
+        // states with error accumulation over ≈ 450 steps (ESDIRK) and two
+        // located switches; the BDF restarts at order 1 after each.
+        assert!(worst_i < 1e-7, "{method:?} largest difference {worst_i} m");
+        assert_eq!(run_i.events.len(), run.events.len());
     }
-    eprintln!(
-        "quarter car, ESDIRK rtol 1e-8: worst {worst_i} m, stats {:?}",
-        run_i.stats
-    );
-    // Tolerance 1e-7 m (measured 1.4e-8): rtol 1e-8 on O(0.05 m) states with
-    // error accumulation over ≈ 450 steps and two located switches.
-    assert!(worst_i < 1e-7, "ESDIRK largest difference {worst_i} m");
-    assert_eq!(run_i.events.len(), run.events.len());
 }

@@ -1,6 +1,6 @@
 //! Benchmarks (see the crate README for the figures they back): the 9 s
 //! ŠKODA VÝZKUM test-track run at 40 km/h, nonlinear vehicle with Dormand–Prince
-//! (the target case) and with ESDIRK, and the linear variant as the
+//! (the target case), with ESDIRK and with BDF, and the linear variant as the
 //! baseline of the same run.
 
 use mbs::ode::{Method, Options};
@@ -41,6 +41,11 @@ fn nonlinear_dopri5(bencher: divan::Bencher) {
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn nonlinear_esdirk(bencher: divan::Bencher) {
     run(Variant::Nonlinear, Method::Esdirk, bencher);
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn nonlinear_bdf(bencher: divan::Bencher) {
+    run(Variant::Nonlinear, Method::Bdf, bencher);
 }
 
 #[divan::bench(sample_count = 3, sample_size = 1)]

@@ -13,8 +13,13 @@ fn main() -> Result<(), trolleybus::TrolleybusError> {
         )?;
         let times: Vec<f64> = (0..=900).map(|k| k as f64 * 0.01).collect();
         let mut opts = mbs::ode::Options::default();
-        if method == "esdirk" {
-            opts.method = mbs::ode::Method::Esdirk;
+        match method.as_str() {
+            "esdirk" => opts.method = mbs::ode::Method::Esdirk,
+            "bdf" => opts.method = mbs::ode::Method::Bdf,
+            _ => {}
+        }
+        if let Some(a) = std::env::args().nth(2) {
+            opts.atol = a.parse().expect("atol");
         }
         let t0 = Instant::now();
         let h = tb.simulate_with(&passage, &times, &opts)?;

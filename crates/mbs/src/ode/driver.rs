@@ -1,6 +1,7 @@
 //! The integration loop shared by all methods: argument checks, output by
 //! dense output, event location, breakpoints.
 
+use super::bdf::Bdf;
 use super::common::{Restart, Stepper, breakpoint_shift};
 use super::dopri5::Dopri5;
 use super::esdirk::Esdirk;
@@ -25,6 +26,7 @@ pub(crate) fn integrate<S: OdeSystem>(
     match opts.method {
         Method::Dopri5 => run(sys, Dopri5::new(n, opts), t0, y0, output_times, breakpoints),
         Method::Esdirk => run(sys, Esdirk::new(n, opts), t0, y0, output_times, breakpoints),
+        Method::Bdf => run(sys, Bdf::new(n, opts), t0, y0, output_times, breakpoints),
     }
 }
 

@@ -33,11 +33,24 @@
 //!   2× less solve work. The error estimate is filtered by
 //!   `(I − hγJ)⁻¹` (Shampine's device, as in Radau5) so that stiff,
 //!   strongly damped components do not dictate the step.
+//! * [`Method::Bdf`] — variable-order (1–5), variable-step NDF/BDF
+//!   multistep method in the quasi-constant step form of Shampine &
+//!   Reichelt's `ode15s` (numerical differentiation formulas at orders 1–4,
+//!   BDF5 at order 5), as in SciPy's `BDF`: one implicit equation per step,
+//!   solved by modified Newton with `I − (h/α_k)J` (half size for a
+//!   second-order system, as above); order and step chosen after `k + 1`
+//!   equal steps from the error estimates of orders `k − 1, k, k + 1`;
+//!   the interpolating polynomial as dense output; restarts at order 1. It
+//!   needs the fewest right-hand sides per step (1–3) but is not A-stable
+//!   above order 2: lightly damped stiff oscillations (|λ|h ≳ 1 at an angle
+//!   near 90°) hold its step down, and its global error per tolerance is
+//!   larger than the Runge–Kutta methods' (see `tests/ode_stiff.rs`). Best
+//!   on stiff problems whose fast modes are strongly damped.
 //!
 //! # Error control
-//! With the weights `sc_i = atol + rtol·max(|y_i(t)|, |y_i(t+h)|)` a step
-//! is accepted when the weighted RMS norm of the local error estimate is
-//! ≤ 1.
+//! With the weights `sc_i = atol + rtol·max(|y_i(t)|, |y_i(t+h)|)` (BDF:
+//! `atol + rtol·|y_i(t+h)|`) a step is accepted when the weighted RMS norm
+//! of the local error estimate is ≤ 1.
 //!
 //! # Events
 //! After every accepted step the integrator evaluates the system's event
@@ -89,7 +102,7 @@
 //!     }
 //! }
 //!
-//! for method in [Method::Dopri5, Method::Esdirk] {
+//! for method in [Method::Dopri5, Method::Esdirk, Method::Bdf] {
 //!     let opts = Options { method, rtol: 1e-8, atol: 1e-12, ..Options::default() };
 //!     let sol = integrate(&mut Decay, 0.0, &[1.0], &[0.5, 1.0], &[], &opts).unwrap();
 //!     // Tolerance: 1e-8 relative requested, global error a few times that.
@@ -98,6 +111,7 @@
 //! }
 //! ```
 
+mod bdf;
 mod common;
 mod dopri5;
 mod driver;
@@ -178,6 +192,9 @@ pub enum Method {
     /// Kennedy–Carpenter ESDIRK4(3)6L\[2\]SA, implicit, L-stable, with
     /// 3rd-order dense output and modified Newton.
     Esdirk,
+    /// Variable-order (1–5) NDF/BDF multistep method, implicit, with the
+    /// interpolating polynomial as dense output and modified Newton.
+    Bdf,
 }
 
 /// Integrator options. Times in the unit of `t` (s for the models here).
