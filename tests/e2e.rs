@@ -295,6 +295,8 @@ fn bad_input_gives_one_line_and_no_output() {
             vec!["sweep", "--param", "no.such.path=1,2", "--out", "o/s.csv"],
             "no.such.path",
         ),
+        (vec!["mbs", "--rtol", "0", "--out", "o/m.csv"], "--rtol"),
+        (vec!["mbs", "--atol", "-1e-6", "--out", "o/m.csv"], "--atol"),
     ];
     for (args, cause) in cases {
         let o = tbus(&args, &d);
@@ -383,4 +385,41 @@ fn out_without_a_subcommand_directs_the_default_study() {
     let err = one_line_error(&o);
     assert!(err.contains("--out"), "{err}");
     assert!(!d.join("x").exists());
+}
+
+#[test]
+fn the_three_integrators_agree_on_the_nonlinear_run() {
+    // `tbus mbs` over the first obstacle (both axles) with each `--method`;
+    // the paper's displacements of the three runs agree within 1e-5 (m or
+    // rad): each integrator is within ≈ 1e-6 … 4e-6 of a converged run at
+    // these tolerances (DOPRI5 1.1e-6, ESDIRK 3.6e-6, BDF 2.1e-6 measured
+    // over the 9 s run, mbs and trolleybus READMEs), so pairwise ≤ 1e-5.
+    let d = temp_dir("methods");
+    let mut runs = Vec::new();
+    for method in ["dopri5", "esdirk", "bdf"] {
+        let out = format!("{method}.csv");
+        let o = tbus(
+            &["mbs", "--t-end", "2", "--method", method, "--out", &out],
+            &d,
+        );
+        assert!(o.status.success(), "{method}: {}", one_line_error(&o));
+        let text = std::fs::read_to_string(d.join(&out)).expect("written");
+        runs.push((method, parse_csv(&text)));
+    }
+    let (h0, r0) = &runs[0].1;
+    for (method, (h, r)) in &runs[1..] {
+        assert_eq!(h, h0, "{method}: same columns");
+        assert_eq!(r.len(), r0.len(), "{method}: same rows");
+        for name in ["z", "z1", "z2", "z3", "phi", "theta", "phi3"] {
+            let j = h.iter().position(|c| c == name).expect("paper output");
+            let peak = r0.iter().fold(0.0f64, |m, row| m.max(row[j].abs()));
+            let worst = r
+                .iter()
+                .zip(r0)
+                .fold(0.0f64, |m, (a, b)| m.max((a[j] - b[j]).abs()));
+            assert!(peak > 1e-3, "{name}: the obstacle moves it ({peak})");
+            assert!(worst < 1e-5, "{method} vs dopri5, {name}: {worst:e}");
+        }
+    }
+    std::fs::remove_dir_all(&d).ok();
 }

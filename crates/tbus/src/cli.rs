@@ -60,6 +60,56 @@ pub struct Common {
         allow_hyphen_values = true
     )]
     pub t_end: f64,
+    /// Integrator of the 29-body and model-file runs (the 7-DOF model is
+    /// analytical and needs none).
+    #[arg(long, global = true, value_enum, default_value_t = MethodArg::Dopri5)]
+    pub method: MethodArg,
+    /// Relative tolerance of those runs, in [1e-13, 1e-2].
+    #[arg(
+        long,
+        global = true,
+        value_name = "TOL",
+        default_value_t = 1e-6,
+        allow_hyphen_values = true
+    )]
+    pub rtol: f64,
+    /// Absolute tolerance of those runs (in the state's units: m, rad, m/s,
+    /// rad/s), in [1e-15, 1e-2]. Default: 1e-6 for the 29-body vehicle
+    /// (within 1.1e-6 m of a converged run on the test track), the engine's
+    /// 1e-9 for a model file.
+    #[arg(long, global = true, value_name = "TOL", allow_hyphen_values = true)]
+    pub atol: Option<f64>,
+}
+
+/// Time integrator of the multibody runs (`mbs::ode::Method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Dormand–Prince 5(4), explicit (the default: fastest on the trolleybus).
+    Dopri5,
+    /// ESDIRK4(3)6L\[2\]SA, implicit, L-stable.
+    Esdirk,
+    /// Variable-order NDF/BDF (orders 1–5), implicit.
+    Bdf,
+}
+
+impl MethodArg {
+    /// The engine's method.
+    pub fn method(self) -> mbs::ode::Method {
+        match self {
+            MethodArg::Dopri5 => mbs::ode::Method::Dopri5,
+            MethodArg::Esdirk => mbs::ode::Method::Esdirk,
+            MethodArg::Bdf => mbs::ode::Method::Bdf,
+        }
+    }
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodArg::Dopri5 => "dopri5",
+            MethodArg::Esdirk => "esdirk",
+            MethodArg::Bdf => "bdf",
+        }
+    }
 }
 
 /// The subcommands.

@@ -133,7 +133,7 @@ pub fn trolleybus_history(tb: &trolleybus::Trolleybus, sc: &Scenario) -> Result<
     let passage = sc.passage(tb.road_tyres())?;
     let times = sc.times();
     let h = tb
-        .simulate(&passage, &times)
+        .simulate_with(&passage, &times, &sc.integrator.for_vehicle())
         .map_err(CliError::model(format!(
             "29-body simulation ({})",
             variant.name()
@@ -222,7 +222,7 @@ pub fn mbs_file_history(path: &Path, sc: &Scenario) -> Result<History> {
             }
         }
     }
-    let opts = mbs::ode::Options::default();
+    let opts = sc.integrator.for_model_file();
     let run = if tyres.is_empty() {
         flat.simulate(0.0, &y0, &times, &opts)
     } else {
@@ -304,6 +304,7 @@ mod tests {
             speed_kmh: 36.0,
             sample_rate: 100.0,
             t_end: 4.0,
+            integrator: crate::scenario::Integrator::default(),
         };
         let h = mbs_file_history(&path, &sc).unwrap();
         std::fs::remove_dir_all(&dir).ok();

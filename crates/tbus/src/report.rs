@@ -165,8 +165,21 @@ pub struct ScenarioFacts {
     pub sample_rate_hz: f64,
     /// End time (s).
     pub t_end_s: f64,
+    /// Integrator of the 29-body run.
+    pub integrator: IntegratorFacts,
     /// Axle passages over the non-flat road.
     pub events: Vec<AxleEvent>,
+}
+
+/// The integrator settings of the 29-body run.
+#[derive(Debug, Clone, Serialize)]
+pub struct IntegratorFacts {
+    /// `dopri5`, `esdirk` or `bdf`.
+    pub method: String,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance (m, rad, m/s, rad/s).
+    pub atol: f64,
 }
 
 /// The whole report (`report.json`).
@@ -387,6 +400,14 @@ pub fn build(
             speed_kmh: sc.speed_kmh,
             sample_rate_hz: sc.sample_rate,
             t_end_s: sc.t_end,
+            integrator: {
+                let o = sc.integrator.for_vehicle();
+                IntegratorFacts {
+                    method: sc.integrator.method.name().into(),
+                    rtol: o.rtol,
+                    atol: o.atol,
+                }
+            },
             events,
         },
         modes,
@@ -509,8 +530,15 @@ pub fn markdown(r: &Report) -> String {
     s += "# Trolleybus vertical dynamics: linear 7-DOF vs nonlinear multibody\n\n";
     s += &format!(
         "Track: {}; speed {} km/h; output at {} Hz for {} s. Displacements from static \
-         equilibrium, positive up; φ left side up, θ nose down positive.\n\n",
-        r.scenario.track, r.scenario.speed_kmh, r.scenario.sample_rate_hz, r.scenario.t_end_s
+         equilibrium, positive up; φ left side up, θ nose down positive. 29-body model \
+         integrated by {} at rtol {:e}, atol {:e}.\n\n",
+        r.scenario.track,
+        r.scenario.speed_kmh,
+        r.scenario.sample_rate_hz,
+        r.scenario.t_end_s,
+        r.scenario.integrator.method,
+        r.scenario.integrator.rtol,
+        r.scenario.integrator.atol
     );
     s += "Axle passages over the obstacles (s): ";
     s += &r

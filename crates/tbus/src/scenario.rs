@@ -3,7 +3,7 @@
 
 use road::{Motion, Passage, Track, Tyre};
 
-use crate::cli::Common;
+use crate::cli::{Common, MethodArg};
 use crate::error::{CliError, Result};
 
 /// Validated common options.
@@ -21,6 +21,57 @@ pub struct Scenario {
     pub sample_rate: f64,
     /// End time (s).
     pub t_end: f64,
+    /// Integrator of the multibody runs.
+    pub integrator: Integrator,
+}
+
+/// The integrator settings of the multibody runs (`--method`, `--rtol`,
+/// `--atol`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integrator {
+    /// Method.
+    pub method: MethodArg,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance; `None`: the default of the kind of model.
+    pub atol: Option<f64>,
+}
+
+impl Default for Integrator {
+    /// DOPRI5 at rtol 1e-6, each model's default atol.
+    fn default() -> Self {
+        Self {
+            method: MethodArg::Dopri5,
+            rtol: 1e-6,
+            atol: None,
+        }
+    }
+}
+
+impl Integrator {
+    /// Options for the 29-body vehicle: [`trolleybus::Trolleybus::integrator_options`]
+    /// with the chosen method and tolerances.
+    pub fn for_vehicle(&self) -> mbs::ode::Options {
+        let base = trolleybus::Trolleybus::integrator_options();
+        mbs::ode::Options {
+            method: self.method.method(),
+            rtol: self.rtol,
+            atol: self.atol.unwrap_or(base.atol),
+            ..base
+        }
+    }
+
+    /// Options for a generic model file: the engine's defaults with the
+    /// chosen method and tolerances.
+    pub fn for_model_file(&self) -> mbs::ode::Options {
+        let base = mbs::ode::Options::default();
+        mbs::ode::Options {
+            method: self.method.method(),
+            rtol: self.rtol,
+            atol: self.atol.unwrap_or(base.atol),
+            ..base
+        }
+    }
 }
 
 fn in_range(name: &'static str, x: f64, lo: f64, hi: f64, lo_open: bool, unit: &str) -> Result<()> {
@@ -31,7 +82,21 @@ fn in_range(name: &'static str, x: f64, lo: f64, hi: f64, lo_open: bool, unit: &
         let l = if lo_open { "(" } else { "[" };
         Err(CliError::Option {
             name,
-            reason: format!("{x} {unit} is outside {l}{lo}, {hi}] {unit}"),
+            reason: {
+                let f = |v: f64| {
+                    if v != 0.0 && v.abs() < 1e-3 {
+                        format!("{v:e}")
+                    } else {
+                        format!("{v}")
+                    }
+                };
+                let u = if unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {unit}")
+                };
+                format!("{}{u} is outside {l}{}, {}]{u}", f(x), f(lo), f(hi))
+            },
         })
     }
 }
@@ -42,6 +107,10 @@ impl Scenario {
         in_range("speed", c.speed, 0.0, 200.0, true, "km/h")?;
         in_range("sample-rate", c.sample_rate, 10.0, 20000.0, false, "Hz")?;
         in_range("t-end", c.t_end, 0.0, 600.0, true, "s")?;
+        in_range("rtol", c.rtol, 1e-13, 1e-2, false, "")?;
+        if let Some(atol) = c.atol {
+            in_range("atol", atol, 1e-15, 1e-2, false, "")?;
+        }
         if c.t_end * c.sample_rate > 5.0e6 {
             return Err(CliError::Option {
                 name: "sample-rate",
@@ -72,6 +141,11 @@ impl Scenario {
             speed_kmh: c.speed,
             sample_rate: c.sample_rate,
             t_end: c.t_end,
+            integrator: Integrator {
+                method: c.method,
+                rtol: c.rtol,
+                atol: c.atol,
+            },
         })
     }
 
