@@ -40,6 +40,7 @@ fn main() -> Result<(), trolleybus::TrolleybusError> {
         (Method::Dopri5, 1e-5, 1e-6),
         (Method::Esdirk, 1e-6, 1e-9),
         (Method::Esdirk, 1e-6, 1e-6),
+        (Method::Bdf, 1e-6, 1e-6),
     ] {
         let (h, wall) = run(method, rtol, atol);
         let h = h?;

@@ -1,5 +1,5 @@
 //! Runs the ŠKODA VÝZKUM test track at 40 km/h for 9 s and prints extremes.
-//! Arguments: `[dopri5|esdirk] [atol]`.
+//! Arguments: `[dopri5|esdirk|bdf] [atol]` (default DOPRI5 at the engine default atol 1e-9).
 use std::time::Instant;
 fn main() -> Result<(), trolleybus::TrolleybusError> {
     let data = trolleybus::VehicleData::skoda_21tr()?;
