@@ -25,7 +25,7 @@
 use nalgebra::DMatrix;
 
 use crate::model::{Attach, Model, NONE};
-use crate::spatial::{M3, Spatial, SpatialInertia, V3};
+use crate::spatial::{ArticulatedInertia, M3, Spatial, SpatialInertia, V3};
 use crate::spec::Freedom;
 
 /// Preallocated buffers for the recursions of one model. Create it with
@@ -50,6 +50,8 @@ pub struct Workspace {
     pub(crate) c: Vec<Spatial>,
     /// Diagonal of the mass matrix, then of its factor L.
     diag: Vec<f64>,
+    /// Reciprocals of the diagonal of L: the solves multiply.
+    inv_diag: Vec<f64>,
     /// The off-diagonal ancestor entries of the mass matrix, then of L, packed
     /// row by row: `low[anc_start[k] + m]` is H (then L) at row k, column
     /// `anc[anc_start[k] + m]`. Every other off-diagonal entry is zero (no
@@ -71,6 +73,13 @@ pub struct Workspace {
     desc_start: Vec<usize>,
     /// Per joint (= child body), what kinematics may skip.
     shape: Vec<Shape>,
+    /// Articulated-body inertias of the bodies (forward dynamics by
+    /// [`Workspace::articulated`]).
+    art: Vec<ArticulatedInertia>,
+    /// Per coordinate k of the articulated-body recursion: `U_k / D_k` and
+    /// `u_k / D_k` (RBDA Table 7.1), so that `q̈_k = u_k / D_k − (U_k / D_k)ᵀ a`.
+    art_w: Vec<Spatial>,
+    art_u: Vec<f64>,
 }
 
 impl Workspace {
@@ -135,7 +144,11 @@ impl Workspace {
             fext: vec![Spatial::ZERO; nb],
             s: vec![Spatial::ZERO; n],
             c: vec![Spatial::ZERO; n],
+            art: vec![ArticulatedInertia::rigid(&SpatialInertia::ZERO); nb],
+            art_w: vec![Spatial::ZERO; n],
+            art_u: vec![0.0; n],
             diag: vec![0.0; n],
+            inv_diag: vec![0.0; n],
             low: vec![0.0; nl],
         }
     }
@@ -143,6 +156,19 @@ impl Workspace {
     /// Positions, orientations, velocities, freedom axes and world inertias
     /// of every body for coordinates `q` and rates `qd`. Clears the external forces.
     pub fn kinematics(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        self.kinematics_pass::<false>(model, q, qd);
+    }
+
+    /// [`Workspace::kinematics`] and the first pass of the articulated-body
+    /// algorithm: each body's articulated inertia starts as its rigid
+    /// inertia and its bias force as `v ×* I v` (the external forces are
+    /// taken in by [`Workspace::articulated`]).
+    pub(crate) fn kinematics_articulated(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        self.kinematics_pass::<true>(model, q, qd);
+    }
+
+    #[inline(always)]
+    fn kinematics_pass<const ART: bool>(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
         for (b, joint) in model.joints.iter().enumerate() {
             let shape = self.shape[b];
             let (mut r, mut o, mut v) = if joint.parent == NONE {
@@ -184,8 +210,13 @@ impl Workspace {
             self.vel[b] = v;
             let body = &model.bodies[b];
             let c = self.pos[b] + rc * body.com;
-            self.inertia[b] = world_inertia(body.mass, &c, &rc, &body.inertia, shape.diagonal);
+            let inertia = world_inertia(body.mass, &c, &rc, &body.inertia, shape.diagonal);
+            self.inertia[b] = inertia;
             self.fext[b] = Spatial::ZERO;
+            if ART {
+                self.art[b] = ArticulatedInertia::rigid(&inertia);
+                self.force[b] = v.cross_force(&inertia.mul(&v));
+            }
         }
     }
 
@@ -274,6 +305,93 @@ impl Workspace {
         }
     }
 
+    /// Forward dynamics by the articulated-body algorithm (RBDA Table 7.1,
+    /// in world coordinates, so without coordinate transforms): the
+    /// accelerations `qdd` under gravity, the external forces in the
+    /// workspace and the applied joint forces `tau`, after
+    /// [`Workspace::kinematics_articulated`]. O(n) and no mass matrix: each
+    /// freedom of a joint is a link of its own with massless frames in
+    /// between. `Err(k)`: the articulated inertia `D_k = S_kᵀ I^A S_k` of
+    /// coordinate k is not positive (the mass matrix is singular).
+    pub(crate) fn articulated(
+        &mut self,
+        model: &Model,
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), usize> {
+        // Inward: articulated inertias I^A and bias forces p^A, freedom by freedom.
+        for b in (0..model.joints.len()).rev() {
+            let joint = &model.joints[b];
+            // Children have larger indices: their contributions are in.
+            let mut ia = self.art[b];
+            let mut pa = self.force[b] - self.fext[b];
+            for k in (joint.dof_start..joint.dof_start + joint.ndof).rev() {
+                let s = &self.s[k];
+                // A translation has S = (0, u) and c = (0, ω × u q̇): their
+                // zero halves are skipped.
+                let translation = matches!(model.dofs[k].freedom, Freedom::Translation(_));
+                let (u, d, sp) = if translation {
+                    let u = ia.mul_lin(&s.lin);
+                    (u, s.lin.dot(&u.lin), s.lin.dot(&pa.lin))
+                } else {
+                    let u = ia.mul(s);
+                    (u, s.dot(&u), s.dot(&pa))
+                };
+                if !(d > 0.0 && d.is_finite()) {
+                    return Err(k);
+                }
+                let inv = 1.0 / d;
+                let w = u.scale(inv);
+                let uk = (tau[k] - sp) * inv;
+                self.art_w[k] = w;
+                self.art_u[k] = uk;
+                // What the frame before this freedom sees: I^a = I^A − U D⁻¹ Uᵀ,
+                // p^a = p^A + I^a c + U D⁻¹ u.
+                ia.sub_outer(&u, &w);
+                let c = &self.c[k];
+                let iac = if translation {
+                    ia.mul_lin(&c.lin)
+                } else {
+                    ia.mul(c)
+                };
+                pa += iac + u.scale(uk);
+            }
+            if joint.parent != NONE {
+                self.art[joint.parent] += ia;
+                self.force[joint.parent] += pa;
+            }
+        }
+        // Outward: accelerations.
+        let a0 = Spatial::new(V3::zeros(), -model.gravity);
+        for (b, joint) in model.joints.iter().enumerate() {
+            let mut a = if joint.parent == NONE {
+                a0
+            } else {
+                self.acc[joint.parent]
+            };
+            for k in joint.dof_start..joint.dof_start + joint.ndof {
+                let (s, c) = (&self.s[k], &self.c[k]);
+                let qddk = match model.dofs[k].freedom {
+                    Freedom::Translation(_) => {
+                        a.lin += c.lin;
+                        let qddk = self.art_u[k] - self.art_w[k].dot(&a);
+                        a.lin += s.lin * qddk;
+                        qddk
+                    }
+                    Freedom::Rotation(_) => {
+                        a += *c;
+                        let qddk = self.art_u[k] - self.art_w[k].dot(&a);
+                        a += s.scale(qddk);
+                        qddk
+                    }
+                };
+                qdd[k] = qddk;
+            }
+            self.acc[b] = a;
+        }
+        Ok(())
+    }
+
     /// Mass matrix H(q) into the workspace (its diagonal and the packed
     /// ancestor rows, the only non-zeros), after kinematics.
     pub(crate) fn crba(&mut self, model: &Model) {
@@ -324,6 +442,7 @@ impl Workspace {
             let d = d.sqrt();
             self.diag[k] = d;
             let inv = 1.0 / d;
+            self.inv_diag[k] = inv;
             // Ancestors have smaller indices, so their rows all lie before row k.
             let (before, row_k) = self.low.split_at_mut(start);
             let row_k = &mut row_k[..end - start];
@@ -362,7 +481,7 @@ impl Workspace {
             for &(i, p) in &self.desc[self.desc_start[j]..self.desc_start[j + 1]] {
                 s -= self.low[p] * x[i];
             }
-            x[j] = s / self.diag[j];
+            x[j] = s * self.inv_diag[j];
         }
         // L x = y.
         for i in 0..n {
@@ -371,7 +490,7 @@ impl Workspace {
             for (&j, &l) in anc.iter().zip(low) {
                 s -= l * x[j];
             }
-            x[i] = s / self.diag[i];
+            x[i] = s * self.inv_diag[i];
         }
     }
 
@@ -667,6 +786,14 @@ mod tests {
         ws.inverse_dynamics(&model, &q, &qd, &qdd, &mut back);
         for k in 0..n {
             assert!((back[k] - tau[k]).abs() <= 1e-10, "coordinate {k}");
+        }
+        // The articulated-body route (the right-hand side's) gives the same
+        // accelerations; same tolerance.
+        let mut aba = vec![0.0; n];
+        ws.kinematics_articulated(&model, &q, &qd);
+        ws.articulated(&model, &tau, &mut aba).unwrap();
+        for k in 0..n {
+            assert!((aba[k] - dense[k]).abs() <= 1e-10 * scale, "coordinate {k}");
         }
     }
 }

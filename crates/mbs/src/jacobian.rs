@@ -123,7 +123,7 @@ impl System {
         let mut qdd = std::mem::take(&mut self.jac_scratch);
         qdd.resize(n, 0.0);
         let (q, v) = y.split_at(n);
-        self.accelerations(t, q, v, &mut qdd)?;
+        self.accelerations_factored(t, q, v, &mut qdd)?;
         self.jac_scratch = qdd;
         let mut kq = std::mem::take(&mut self.jac_k);
         let mut cv = std::mem::take(&mut self.jac_c);

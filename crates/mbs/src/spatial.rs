@@ -183,6 +183,137 @@ impl std::ops::AddAssign for SpatialInertia {
     }
 }
 
+/// Articulated-body inertia (world frame, about O): the symmetric 6×6
+/// matrix `[[aa, al], [alᵀ, ll]]` acting on motion vectors (ω, v_O). A
+/// rigid body's is `[[I_O, [h]×], [[h]×ᵀ, m 1]]`; the recursions of the
+/// articulated-body algorithm subtract rank-one terms from it, so every
+/// block is general (the diagonal ones symmetric). The products are
+/// written out: nalgebra's generic small-matrix loops cost about twice the
+/// instructions here.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArticulatedInertia {
+    /// Angular block, symmetric, stored as `[xx, yy, zz, xy, xz, yz]`.
+    aa: [f64; 6],
+    /// Coupling block: rows angular, columns linear.
+    al: [[f64; 3]; 3],
+    /// Linear block, symmetric, stored as `aa`.
+    ll: [f64; 6],
+}
+
+/// `s v` for a symmetric 3×3 matrix stored as `[xx, yy, zz, xy, xz, yz]`.
+#[inline(always)]
+fn sym_mul(s: &[f64; 6], v: &V3) -> V3 {
+    V3::new(
+        s[0] * v.x + s[3] * v.y + s[4] * v.z,
+        s[3] * v.x + s[1] * v.y + s[5] * v.z,
+        s[4] * v.x + s[5] * v.y + s[2] * v.z,
+    )
+}
+
+/// `s −= u wᵀ` on the stored (upper) entries of a symmetric 3×3 matrix.
+#[inline(always)]
+fn sym_sub_outer(s: &mut [f64; 6], u: &V3, w: &V3) {
+    s[0] -= u.x * w.x;
+    s[1] -= u.y * w.y;
+    s[2] -= u.z * w.z;
+    s[3] -= u.x * w.y;
+    s[4] -= u.x * w.z;
+    s[5] -= u.y * w.z;
+}
+
+impl ArticulatedInertia {
+    /// The articulated inertia of a single rigid body: its spatial inertia.
+    #[inline]
+    pub fn rigid(i: &SpatialInertia) -> ArticulatedInertia {
+        let (io, h, m) = (&i.io, &i.h, i.m);
+        ArticulatedInertia {
+            aa: [
+                io[(0, 0)],
+                io[(1, 1)],
+                io[(2, 2)],
+                io[(0, 1)],
+                io[(0, 2)],
+                io[(1, 2)],
+            ],
+            // [h]×
+            al: [[0.0, -h.z, h.y], [h.z, 0.0, -h.x], [-h.y, h.x, 0.0]],
+            ll: [m, m, m, 0.0, 0.0, 0.0],
+        }
+    }
+
+    /// `al v`.
+    #[inline(always)]
+    fn al_mul(&self, v: &V3) -> V3 {
+        let a = &self.al;
+        V3::new(
+            a[0][0] * v.x + a[0][1] * v.y + a[0][2] * v.z,
+            a[1][0] * v.x + a[1][1] * v.y + a[1][2] * v.z,
+            a[2][0] * v.x + a[2][1] * v.y + a[2][2] * v.z,
+        )
+    }
+
+    /// `alᵀ v`.
+    #[inline(always)]
+    fn al_tr_mul(&self, v: &V3) -> V3 {
+        let a = &self.al;
+        V3::new(
+            a[0][0] * v.x + a[1][0] * v.y + a[2][0] * v.z,
+            a[0][1] * v.x + a[1][1] * v.y + a[2][1] * v.z,
+            a[0][2] * v.x + a[1][2] * v.y + a[2][2] * v.z,
+        )
+    }
+
+    /// `I v` of a motion vector (force-like result).
+    #[inline]
+    pub fn mul(&self, v: &Spatial) -> Spatial {
+        Spatial {
+            ang: sym_mul(&self.aa, &v.ang) + self.al_mul(&v.lin),
+            lin: self.al_tr_mul(&v.ang) + sym_mul(&self.ll, &v.lin),
+        }
+    }
+
+    /// `I (0, u)`: the product with a translation axis, without its zero half.
+    #[inline]
+    pub fn mul_lin(&self, u: &V3) -> Spatial {
+        Spatial {
+            ang: self.al_mul(u),
+            lin: sym_mul(&self.ll, u),
+        }
+    }
+
+    /// Subtracts the rank-one term `u wᵀ` (u, w force-like 6-vectors, w a
+    /// multiple of u, so that the result stays symmetric; only the stored
+    /// entries are updated).
+    #[inline]
+    pub fn sub_outer(&mut self, u: &Spatial, w: &Spatial) {
+        sym_sub_outer(&mut self.aa, &u.ang, &w.ang);
+        sym_sub_outer(&mut self.ll, &u.lin, &w.lin);
+        let (ua, wl) = (&u.ang, &w.lin);
+        for (row, ui) in self.al.iter_mut().zip([ua.x, ua.y, ua.z]) {
+            row[0] -= ui * wl.x;
+            row[1] -= ui * wl.y;
+            row[2] -= ui * wl.z;
+        }
+    }
+}
+
+impl std::ops::AddAssign for ArticulatedInertia {
+    #[inline]
+    fn add_assign(&mut self, o: ArticulatedInertia) {
+        for (a, b) in self.aa.iter_mut().zip(o.aa) {
+            *a += b;
+        }
+        for (a, b) in self.ll.iter_mut().zip(o.ll) {
+            *a += b;
+        }
+        for (ra, rb) in self.al.iter_mut().zip(o.al) {
+            for (a, b) in ra.iter_mut().zip(rb) {
+                *a += b;
+            }
+        }
+    }
+}
+
 /// Elementary rotation matrix about axis `axis` (0 = x, 1 = y, 2 = z) by `angle` (rad).
 #[inline]
 pub fn rot_axis(axis: usize, angle: f64) -> M3 {
@@ -238,6 +369,22 @@ mod tests {
         assert!((p.ang - (ic * w + c.cross(&(vc * m)))).norm() < 1e-12);
         let ke = 0.5 * m * vc.norm_squared() + 0.5 * w.dot(&(ic * w));
         assert!((SpatialInertia::from_body(m, &c, &ic).kinetic_energy(&v) - ke).abs() < 1e-12);
+    }
+
+    #[test]
+    fn articulated_inertia_of_a_rigid_body_is_its_spatial_inertia() {
+        let c = V3::new(1.0, -2.0, 0.5);
+        let ic = M3::new(2.0, 0.1, 0.0, 0.1, 3.0, 0.2, 0.0, 0.2, 4.0);
+        let i = SpatialInertia::from_body(3.0, &c, &ic);
+        let a = ArticulatedInertia::rigid(&i);
+        let v = Spatial::new(V3::new(0.3, -0.7, 1.1), V3::new(2.0, 1.0, -1.0));
+        let (p, q) = (i.mul(&v), a.mul(&v));
+        // Tolerance: the same terms summed in another order.
+        assert!((p.ang - q.ang).norm() < 1e-13 && (p.lin - q.lin).norm() < 1e-13);
+        let u = V3::new(0.2, 0.4, -0.9);
+        let t = a.mul_lin(&u);
+        let r = i.mul(&Spatial::new(V3::zeros(), u));
+        assert!((t.ang - r.ang).norm() < 1e-13 && (t.lin - r.lin).norm() < 1e-13);
     }
 
     #[test]

@@ -214,8 +214,14 @@ impl System {
 
     /// Kinematics and force elements at (t, q, q̇): fills the workspace's
     /// external forces, the applied generalised forces and the outputs.
-    fn forces(&mut self, t: f64, q: &[f64], qd: &[f64]) -> Result<()> {
-        self.ws.kinematics(&self.model, q, qd);
+    /// With `articulated`, the kinematics also start the articulated-body
+    /// recursion ([`Workspace::kinematics_articulated`]).
+    fn forces(&mut self, t: f64, q: &[f64], qd: &[f64], articulated: bool) -> Result<()> {
+        if articulated {
+            self.ws.kinematics_articulated(&self.model, q, qd);
+        } else {
+            self.ws.kinematics(&self.model, q, qd);
+        }
         self.tau.fill(0.0);
         let model = &self.model;
         let ws = &mut self.ws;
@@ -437,12 +443,37 @@ impl System {
     }
 
     /// Accelerations q̈ at (t, q, q̇) with all force elements.
+    ///
+    /// By the articulated-body algorithm (O(n), no mass matrix); see
+    /// [`System::accelerations_factored`] for the route through H.
     pub fn accelerations(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &mut [f64]) -> Result<()> {
         let n = self.dof();
         self.check_len("q", q, n)?;
         self.check_len("qd", qd, n)?;
         self.check_len("qdd", qdd, n)?;
-        self.forces(t, q, qd)?;
+        self.forces(t, q, qd, true)?;
+        if let Err(k) = self.ws.articulated(&self.model, &self.tau, qdd) {
+            return Err(self.singular(k, t));
+        }
+        self.check_accelerations(t, qdd)
+    }
+
+    /// [`System::accelerations`] through the mass matrix: `H q̈ = τ − C` by
+    /// RNEA, CRBA and the sparse factorisation, which stays in the workspace
+    /// for further solves with H (the element Jacobian). Equal to the
+    /// articulated-body route to round-off.
+    pub(crate) fn accelerations_factored(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<()> {
+        let n = self.dof();
+        self.check_len("q", q, n)?;
+        self.check_len("qd", qd, n)?;
+        self.check_len("qdd", qdd, n)?;
+        self.forces(t, q, qd, false)?;
         self.ws.rnea(&self.model, None, qdd);
         for k in 0..n {
             qdd[k] = self.tau[k] - qdd[k];
@@ -451,12 +482,20 @@ impl System {
         // factorisation and solves read nothing else.
         self.ws.crba(&self.model);
         if let Err(k) = self.ws.factor(&self.model) {
-            return Err(MbsError::SingularMassMatrix {
-                coordinate: self.model.coordinate_names[k].clone(),
-                time: t,
-            });
+            return Err(self.singular(k, t));
         }
         self.ws.solve(&self.model, qdd);
+        self.check_accelerations(t, qdd)
+    }
+
+    fn singular(&self, k: usize, t: f64) -> MbsError {
+        MbsError::SingularMassMatrix {
+            coordinate: self.model.coordinate_names[k].clone(),
+            time: t,
+        }
+    }
+
+    fn check_accelerations(&self, t: f64, qdd: &[f64]) -> Result<()> {
         if let Some(k) = qdd.iter().position(|v| !v.is_finite()) {
             return Err(MbsError::NonFinite {
                 what: format!(
@@ -499,7 +538,7 @@ impl System {
         self.check_len("q", q, n)?;
         self.check_len("qd", qd, n)?;
         self.check_len("out", out, n)?;
-        self.forces(t, q, qd)?;
+        self.forces(t, q, qd, false)?;
         self.ws.rnea(&self.model, None, out);
         for k in 0..n {
             out[k] = self.tau[k] - out[k];
@@ -523,7 +562,7 @@ impl System {
         let n = self.dof();
         self.check_len("y", y, 2 * n)?;
         let (q, qd) = y.split_at(n);
-        self.forces(t, q, qd)?;
+        self.forces(t, q, qd, false)?;
         Ok(&self.out)
     }
 
@@ -667,5 +706,39 @@ impl System {
             pos,
             rot: crate::spatial::M3::identity(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::samples;
+
+    /// The right-hand side's articulated-body accelerations and the
+    /// mass-matrix route (used by the element Jacobian) agree, with force
+    /// elements (springs, dampers, tyres) loading the bodies.
+    #[test]
+    fn articulated_and_factored_accelerations_agree() {
+        let model = samples::vehicle7(&samples::Vehicle7::example()).unwrap();
+        let mut sys = System::flat(model);
+        let n = sys.dof();
+        let mut y = sys.model().initial_state();
+        for (k, v) in y.iter_mut().enumerate() {
+            *v += 1e-2 * (1.3 * k as f64).sin();
+        }
+        let (q, qd) = y.split_at(n);
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        sys.accelerations(0.0, q, qd, &mut a).unwrap();
+        sys.accelerations_factored(0.0, q, qd, &mut b).unwrap();
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        // Tolerance: two backward-stable solves of one well-conditioned system.
+        for k in 0..n {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-11 * scale,
+                "coordinate {k}: {} vs {}",
+                a[k],
+                b[k]
+            );
+        }
     }
 }
