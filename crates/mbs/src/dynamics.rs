@@ -652,8 +652,8 @@ fn rotate<const A: usize, const I: usize, const J: usize>(
 /// Spatial inertia about O of a body of mass `m`, centre of mass `c` (world)
 /// and body-axes inertia `ib` about c, rotated by `r` (body → world):
 /// `I_O = r ib rᵀ + m (|c|² 1 − c cᵀ)` without the general 3×3 products:
-/// `r ib` as scaled columns when `ib` is diagonal, and the same values as
-/// [`SpatialInertia::from_body`] of `r ib rᵀ`.
+/// `r ib` as scaled columns when `ib` is diagonal, and only the six
+/// entries on and above the diagonal, mirrored (exactly symmetric).
 #[inline]
 fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialInertia {
     let ri = if diagonal {
@@ -666,19 +666,16 @@ fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialIner
     } else {
         r * ib
     };
-    let cc = c.dot(c);
-    // Every entry in the product's own operation order: `r ib rᵀ` rounds to a
-    // matrix that is symmetric only to round-off, and the recursions see it as is.
-    let io = M3::from_fn(|row, col| {
-        let ic =
-            ri[(row, 0)] * r[(col, 0)] + ri[(row, 1)] * r[(col, 1)] + ri[(row, 2)] * r[(col, 2)];
-        if row == col {
-            ic + (cc - c[row] * c[col]) * m
-        } else {
-            ic - c[row] * c[col] * m
-        }
-    });
-    SpatialInertia { m, h: c * m, io }
+    let h = c * m;
+    let mcc = c.dot(&h);
+    let e = |row: usize, col: usize| {
+        ri[(row, 0)] * r[(col, 0)] + ri[(row, 1)] * r[(col, 1)] + ri[(row, 2)] * r[(col, 2)]
+            - c[row] * h[col]
+    };
+    let (xx, yy, zz) = (e(0, 0) + mcc, e(1, 1) + mcc, e(2, 2) + mcc);
+    let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
+    let io = M3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    SpatialInertia { m, h, io }
 }
 
 /// The factorisation's step for row k: scales row k of H by `inv` = 1 / L_kk
