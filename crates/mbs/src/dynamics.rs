@@ -261,11 +261,11 @@ impl Workspace {
         }
     }
 
-    /// Adds a pure moment `m` (N·m, world) to `body`.
+    /// Adds a spatial force `f` (world, about O) to `body` (ground: ignored).
     #[inline]
-    pub(crate) fn apply_moment(&mut self, body: usize, m: &V3) {
+    pub(crate) fn apply_spatial(&mut self, body: usize, f: &Spatial) {
         if body != NONE {
-            self.fext[body].ang += m;
+            self.fext[body] += *f;
         }
     }
 

@@ -112,6 +112,17 @@ impl std::ops::AddAssign for Spatial {
     }
 }
 
+impl std::ops::Neg for Spatial {
+    type Output = Spatial;
+    #[inline]
+    fn neg(self) -> Spatial {
+        Spatial {
+            ang: -self.ang,
+            lin: -self.lin,
+        }
+    }
+}
+
 impl std::ops::Sub for Spatial {
     type Output = Spatial;
     #[inline]
@@ -332,14 +343,35 @@ pub fn bryant(angles: &[f64; 3]) -> M3 {
 
 /// Rotation vector (axis × angle, rad) of a rotation matrix, the inverse of the
 /// exponential map; accurate for angles well below π.
+///
+/// With `w = vee(r − rᵀ) = 2 sin θ · axis` the result is `w θ / (2 sin θ)`.
+/// Below about 5.7° (sin² θ < 0.01, the range of a bushing) `θ / sin θ`
+/// is taken from its series in sin² θ, to round-off, instead of a square
+/// root and an `atan2`.
 pub fn rotation_vector(r: &M3) -> V3 {
     let w = V3::new(
         r[(2, 1)] - r[(1, 2)],
         r[(0, 2)] - r[(2, 0)],
         r[(1, 0)] - r[(0, 1)],
     );
-    let s = 0.5 * w.norm();
     let c = 0.5 * (r.trace() - 1.0);
+    let s2 = 0.25 * w.norm_squared();
+    if c > 0.0 && s2 < 0.01 {
+        // asin(s) / s = Σ (2n)! / (4ⁿ (n!)² (2n + 1)) s²ⁿ; the first omitted
+        // term is below 1.4e-16 for s² < 0.01.
+        const A: [f64; 7] = [
+            1.0,
+            1.0 / 6.0,
+            3.0 / 40.0,
+            5.0 / 112.0,
+            35.0 / 1152.0,
+            63.0 / 2816.0,
+            231.0 / 13312.0,
+        ];
+        let f = A.iter().rev().fold(0.0, |acc, &a| acc * s2 + a);
+        return w * (0.5 * f);
+    }
+    let s = s2.sqrt();
     let angle = s.atan2(c);
     if s < 1e-12 {
         // θ/(2 sin θ) → 1/2 as θ → 0.
@@ -395,5 +427,17 @@ mod tests {
         let rv = rotation_vector(r.matrix());
         // Tolerance: a few ulps of an O(1) computation.
         assert!((rv - axis * angle).norm() < 1e-13);
+        // The small-angle series, on both sides of its switch (sin θ = 0.1)
+        // and near zero: relative error at round-off level.
+        for angle in [1e-9, 1e-4, 0.01, 0.05, 0.0999, 0.1001, 0.2] {
+            let r =
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
+            let rv = rotation_vector(r.matrix());
+            assert!(
+                (rv - axis * angle).norm() < 4e-16 * angle,
+                "angle {angle}: {}",
+                (rv - axis * angle).norm() / angle
+            );
+        }
     }
 }

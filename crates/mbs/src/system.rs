@@ -16,7 +16,7 @@ use crate::dynamics::Workspace;
 use crate::error::{MbsError, Result};
 use crate::model::{ElementKind, Model, NONE, StopOn};
 use crate::road_input::{FlatRoad, RoadInput};
-use crate::spatial::{V3, rotation_vector};
+use crate::spatial::{Spatial, V3, rotation_vector};
 
 /// Output of one element channel at the last evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -331,10 +331,11 @@ impl System {
                     let rat = ra.transpose();
                     let d = rat * (pb - pa);
                     // Rate of d in frame a: relative velocity of p_b seen from a body-fixed frame a.
-                    let vrel = vb.velocity_at(&pb) - va.velocity_at(&pb);
+                    let wrel = vb.ang - va.ang;
+                    let vrel = (vb.lin - va.lin) + wrel.cross(&pb);
                     let dd = rat * vrel;
                     let th = rotation_vector(&(rat * rb));
-                    let thd = rat * (vb.ang - va.ang);
+                    let thd = rat * wrel;
                     let fl = V3::new(
                         k[0] * d.x + c[0] * dd.x,
                         k[1] * d.y + c[1] * dd.y,
@@ -347,11 +348,12 @@ impl System {
                     );
                     let fw = ra * fl;
                     let mw = ra * ml;
-                    // Both forces act at p_b so that the pair has no net moment.
-                    ws.apply_force(b.body, &pb, &(-fw));
-                    ws.apply_force(a.body, &pb, &fw);
-                    ws.apply_moment(b.body, &(-mw));
-                    ws.apply_moment(a.body, &mw);
+                    // Both forces act at p_b so that the pair has no net moment:
+                    // one spatial force, on a and reversed on b.
+                    let mut f = Spatial::force_at(&pb, &fw);
+                    f.ang += mw;
+                    ws.apply_spatial(a.body, &f);
+                    ws.apply_spatial(b.body, &-f);
                     let defl = [d.x, d.y, d.z, th.x, th.y, th.z];
                     let rate = [dd.x, dd.y, dd.z, thd.x, thd.y, thd.z];
                     let force = [fl.x, fl.y, fl.z, ml.x, ml.y, ml.z];
