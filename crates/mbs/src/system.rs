@@ -446,8 +446,9 @@ impl System {
 
     /// Accelerations q̈ at (t, q, q̇) with all force elements.
     ///
-    /// By the articulated-body algorithm (O(n), no mass matrix); see
-    /// [`System::accelerations_factored`] for the route through H.
+    /// By the articulated-body algorithm (O(n), no mass matrix). The
+    /// element Jacobian takes the route through the factorised mass matrix
+    /// instead, as [`System::mass_matrix`] would; both agree to round-off.
     pub fn accelerations(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &mut [f64]) -> Result<()> {
         let n = self.dof();
         self.check_len("q", q, n)?;
