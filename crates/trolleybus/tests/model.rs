@@ -315,3 +315,37 @@ fn damped_body_modes_match_linear7_within_5_percent() {
         );
     }
 }
+
+/// The right-hand side's accelerations (articulated-body algorithm) solve
+/// `H q̈ = Q` with the mass matrix and generalised forces of the same state
+/// (CRBA and RNEA), on the 47-DOF model away from equilibrium.
+#[test]
+fn accelerations_solve_the_mass_matrix_equation() {
+    let tb = nonlinear();
+    let mut sys = mbs::System::flat(tb.model().clone());
+    sys.set_contact_mode(mbs::ContactMode::State);
+    let n = sys.dof();
+    let mut y = tb.equilibrium_state();
+    for (k, v) in y.iter_mut().enumerate() {
+        *v += if k < n { 2e-3 } else { 5e-2 } * (1.7 * k as f64).sin();
+    }
+    let (q, qd) = y.split_at(n);
+    let mut qdd = vec![0.0; n];
+    sys.accelerations(0.0, q, qd, &mut qdd)
+        .expect("accelerations");
+    let mut force = vec![0.0; n];
+    sys.generalized_forces(0.0, q, qd, &mut force)
+        .expect("forces");
+    let h = sys.mass_matrix(q);
+    for i in 0..n {
+        let hq: f64 = (0..n).map(|j| h[(i, j)] * qdd[j]).sum();
+        let scale: f64 = (0..n).map(|j| (h[(i, j)] * qdd[j]).abs()).sum::<f64>() + force[i].abs();
+        // Tolerance: round-off of two O(n) recursions against a 47-term sum,
+        // relative to the magnitudes summed.
+        assert!(
+            (hq - force[i]).abs() <= 1e-12 * scale,
+            "coordinate {i}: H q̈ = {hq}, Q = {}",
+            force[i]
+        );
+    }
+}
