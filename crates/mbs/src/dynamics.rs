@@ -80,6 +80,8 @@ pub struct Workspace {
     /// `u_k / D_k` (RBDA Table 7.1), so that `q̈_k = u_k / D_k − (U_k / D_k)ᵀ a`.
     art_w: Vec<Spatial>,
     art_u: Vec<f64>,
+    /// (sin q_k, cos q_k) of the rotation coordinates.
+    sin_cos: Vec<(f64, f64)>,
 }
 
 impl Workspace {
@@ -147,6 +149,7 @@ impl Workspace {
             art: vec![ArticulatedInertia::rigid(&SpatialInertia::ZERO); nb],
             art_w: vec![Spatial::ZERO; n],
             art_u: vec![0.0; n],
+            sin_cos: vec![(0.0, 1.0); n],
             diag: vec![0.0; n],
             inv_diag: vec![0.0; n],
             low: vec![0.0; nl],
@@ -169,6 +172,13 @@ impl Workspace {
 
     #[inline(always)]
     fn kinematics_pass<const ART: bool>(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        // Sines and cosines first, in a loop of their own: inside the
+        // recursion every libm call spills the frame being built.
+        for ((sc, dof), &qk) in self.sin_cos.iter_mut().zip(&model.dofs).zip(q) {
+            if let Freedom::Rotation(_) = dof.freedom {
+                *sc = qk.sin_cos();
+            }
+        }
         for (b, joint) in model.joints.iter().enumerate() {
             let shape = self.shape[b];
             let (mut r, mut o, mut v) = if joint.parent == NONE {
@@ -193,9 +203,15 @@ impl Workspace {
                     Freedom::Translation(0) => translate::<0>(&r, &mut o, &mut v, qk, qdk),
                     Freedom::Translation(1) => translate::<1>(&r, &mut o, &mut v, qk, qdk),
                     Freedom::Translation(_) => translate::<2>(&r, &mut o, &mut v, qk, qdk),
-                    Freedom::Rotation(0) => rotate::<0, 1, 2>(&mut r, &o, &mut v, qk, qdk),
-                    Freedom::Rotation(1) => rotate::<1, 2, 0>(&mut r, &o, &mut v, qk, qdk),
-                    Freedom::Rotation(_) => rotate::<2, 0, 1>(&mut r, &o, &mut v, qk, qdk),
+                    Freedom::Rotation(0) => {
+                        rotate::<0, 1, 2>(&mut r, &o, &mut v, self.sin_cos[k], qdk)
+                    }
+                    Freedom::Rotation(1) => {
+                        rotate::<1, 2, 0>(&mut r, &o, &mut v, self.sin_cos[k], qdk)
+                    }
+                    Freedom::Rotation(_) => {
+                        rotate::<2, 0, 1>(&mut r, &o, &mut v, self.sin_cos[k], qdk)
+                    }
                 };
                 self.s[k] = s;
                 self.c[k] = c;
@@ -625,7 +641,7 @@ fn translate<const A: usize>(
 
 /// Rotation freedom about axis `A` of the current frame `r` through `o`:
 /// returns S = (u, o × u) and `(v × S) q̇`, adds `S q̇` to `v`, and turns `r`
-/// by `R_A(angle)`, which mixes only columns `I` and `J` ((A, I, J) cyclic):
+/// by `R_A(angle)` (given as its sine and cosine), which mixes only columns `I` and `J` ((A, I, J) cyclic):
 /// 12 flops instead of a 3×3 product, same values (the product's other
 /// terms are exact zeros).
 #[inline(always)]
@@ -633,14 +649,15 @@ fn rotate<const A: usize, const I: usize, const J: usize>(
     r: &mut M3,
     o: &V3,
     v: &mut Spatial,
-    angle: f64,
+    (sn, cs): (f64, f64),
     qd: f64,
 ) -> (Spatial, Spatial) {
     let u: V3 = r.fixed_view::<3, 1>(0, A).into();
     let s = Spatial::new(u, o.cross(&u));
-    let c = v.cross_motion(&s).scale(qd);
-    *v += s.scale(qd);
-    let (sn, cs) = angle.sin_cos();
+    // v × (S q̇) rather than (v × S) q̇: one scaling of S serves both.
+    let vj = s.scale(qd);
+    let c = v.cross_motion(&vj);
+    *v += vj;
     // R_A maps e_I to c e_I + s e_J and e_J to −s e_I + c e_J.
     let ri: V3 = r.fixed_view::<3, 1>(0, I).into();
     let rj: V3 = r.fixed_view::<3, 1>(0, J).into();
