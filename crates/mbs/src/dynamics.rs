@@ -119,11 +119,19 @@ impl Workspace {
             let (start, end) = (anc_start[k], anc_start[k + 1]);
             (start..end).all(|p| anc_row[p] + (end - p - 1) == anc_start[anc[p] + 1] && anc[p] < k)
         }));
+        let mut leaf = vec![true; nb];
+        for j in &model.joints {
+            if j.parent != NONE {
+                leaf[j.parent] = false;
+            }
+        }
         let shape = model
             .joints
             .iter()
             .zip(&model.bodies)
-            .map(|(j, body)| Shape {
+            .zip(leaf)
+            .map(|((j, body), leaf)| Shape {
+                leaf,
                 rot_p_identity: j.rot_p == M3::identity(),
                 rot_c_identity: j.rot_c == M3::identity(),
                 diagonal: (0..3).all(|r| (0..3).all(|c| r == c || body.inertia[(r, c)] == 0.0)),
@@ -230,7 +238,10 @@ impl Workspace {
             self.inertia[b] = inertia;
             self.fext[b] = Spatial::ZERO;
             if ART {
-                self.art[b] = ArticulatedInertia::rigid(&inertia);
+                // A leaf's articulated inertia is formed where it is used.
+                if !shape.leaf {
+                    self.art[b] = ArticulatedInertia::rigid(&inertia);
+                }
                 self.force[b] = v.cross_force(&inertia.mul(&v));
             }
         }
@@ -339,7 +350,11 @@ impl Workspace {
         for b in (0..model.joints.len()).rev() {
             let joint = &model.joints[b];
             // Children have larger indices: their contributions are in.
-            let mut ia = self.art[b];
+            let mut ia = if self.shape[b].leaf {
+                ArticulatedInertia::rigid(&self.inertia[b])
+            } else {
+                self.art[b]
+            };
             let mut pa = self.force[b] - self.fext[b];
             for k in (joint.dof_start..joint.dof_start + joint.ndof).rev() {
                 let s = &self.s[k];
@@ -361,6 +376,9 @@ impl Workspace {
                 let uk = (tau[k] - sp) * inv;
                 self.art_w[k] = w;
                 self.art_u[k] = uk;
+                if k == joint.dof_start && joint.parent == NONE {
+                    break; // nothing reads what the ground would see
+                }
                 // What the frame before this freedom sees: I^a = I^A − U D⁻¹ Uᵀ,
                 // p^a = p^A + I^a c + U D⁻¹ u.
                 ia.sub_outer(&u, &w);
@@ -613,6 +631,8 @@ impl Workspace {
 /// Per-joint facts that let [`Workspace::kinematics`] skip exact no-ops.
 #[derive(Debug, Clone, Copy)]
 struct Shape {
+    /// No joint has this body as its parent.
+    leaf: bool,
     /// The joint frame on the parent has the parent's axes.
     rot_p_identity: bool,
     /// The joint frame on the child has the child's axes.
