@@ -262,7 +262,7 @@ impl Workspace {
     pub(crate) fn frame(&self, a: &Attach) -> M3 {
         if a.body == NONE {
             a.rot
-        } else if a.rot == M3::identity() {
+        } else if a.rot_identity {
             // Most markers keep their body's axes: skip the exact no-op product.
             self.rot[a.body]
         } else {

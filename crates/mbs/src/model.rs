@@ -65,8 +65,13 @@ pub(crate) struct Attach {
     pub body: usize,
     pub pos: V3,
     pub rot: M3,
+    /// `rot` is the identity (the marker keeps its body's axes).
+    pub rot_identity: bool,
 }
 
+// Built once per model and read in the force loop: boxing the two
+// attachments would add an indirection per stop and evaluation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub(crate) enum StopOn {
     Distance(Attach, Attach),
@@ -537,7 +542,12 @@ impl Model {
                     })?
             };
             let (pos, rot) = find_marker(&format!("{path}.marker"), body, &r.marker)?;
-            Ok(Attach { body, pos, rot })
+            Ok(Attach {
+                body,
+                pos,
+                rot,
+                rot_identity: rot == M3::identity(),
+            })
         };
         let coordinate =
             |path: &str, c: &CoordinateRef| -> Result<usize> {

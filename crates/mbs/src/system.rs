@@ -708,6 +708,7 @@ impl System {
             body: b,
             pos,
             rot: crate::spatial::M3::identity(),
+            rot_identity: true,
         })
     }
 }
