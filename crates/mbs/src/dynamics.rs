@@ -25,7 +25,7 @@
 use nalgebra::DMatrix;
 
 use crate::model::{Attach, Model, NONE};
-use crate::spatial::{M3, Spatial, SpatialInertia, V3};
+use crate::spatial::{ArticulatedInertia, M3, Spatial, SpatialInertia, V3};
 use crate::spec::Freedom;
 
 /// Preallocated buffers for the recursions of one model. Create it with
@@ -50,6 +50,8 @@ pub struct Workspace {
     pub(crate) c: Vec<Spatial>,
     /// Diagonal of the mass matrix, then of its factor L.
     diag: Vec<f64>,
+    /// Reciprocals of the diagonal of L: the solves multiply.
+    inv_diag: Vec<f64>,
     /// The off-diagonal ancestor entries of the mass matrix, then of L, packed
     /// row by row: `low[anc_start[k] + m]` is H (then L) at row k, column
     /// `anc[anc_start[k] + m]`. Every other off-diagonal entry is zero (no
@@ -71,6 +73,15 @@ pub struct Workspace {
     desc_start: Vec<usize>,
     /// Per joint (= child body), what kinematics may skip.
     shape: Vec<Shape>,
+    /// Articulated-body inertias of the bodies (forward dynamics by
+    /// [`Workspace::articulated`]).
+    art: Vec<ArticulatedInertia>,
+    /// Per coordinate k of the articulated-body recursion: `U_k / D_k` and
+    /// `u_k / D_k` (RBDA Table 7.1), so that `q̈_k = u_k / D_k − (U_k / D_k)ᵀ a`.
+    art_w: Vec<Spatial>,
+    art_u: Vec<f64>,
+    /// (sin q_k, cos q_k) of the rotation coordinates.
+    sin_cos: Vec<(f64, f64)>,
 }
 
 impl Workspace {
@@ -108,11 +119,19 @@ impl Workspace {
             let (start, end) = (anc_start[k], anc_start[k + 1]);
             (start..end).all(|p| anc_row[p] + (end - p - 1) == anc_start[anc[p] + 1] && anc[p] < k)
         }));
+        let mut leaf = vec![true; nb];
+        for j in &model.joints {
+            if j.parent != NONE {
+                leaf[j.parent] = false;
+            }
+        }
         let shape = model
             .joints
             .iter()
             .zip(&model.bodies)
-            .map(|(j, body)| Shape {
+            .zip(leaf)
+            .map(|((j, body), leaf)| Shape {
+                leaf,
                 rot_p_identity: j.rot_p == M3::identity(),
                 rot_c_identity: j.rot_c == M3::identity(),
                 diagonal: (0..3).all(|r| (0..3).all(|c| r == c || body.inertia[(r, c)] == 0.0)),
@@ -135,7 +154,12 @@ impl Workspace {
             fext: vec![Spatial::ZERO; nb],
             s: vec![Spatial::ZERO; n],
             c: vec![Spatial::ZERO; n],
+            art: vec![ArticulatedInertia::rigid(&SpatialInertia::ZERO); nb],
+            art_w: vec![Spatial::ZERO; n],
+            art_u: vec![0.0; n],
+            sin_cos: vec![(0.0, 1.0); n],
             diag: vec![0.0; n],
+            inv_diag: vec![0.0; n],
             low: vec![0.0; nl],
         }
     }
@@ -143,6 +167,26 @@ impl Workspace {
     /// Positions, orientations, velocities, freedom axes and world inertias
     /// of every body for coordinates `q` and rates `qd`. Clears the external forces.
     pub fn kinematics(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        self.kinematics_pass::<false>(model, q, qd);
+    }
+
+    /// [`Workspace::kinematics`] and the first pass of the articulated-body
+    /// algorithm: each body's articulated inertia starts as its rigid
+    /// inertia and its bias force as `v ×* I v` (the external forces are
+    /// taken in by [`Workspace::articulated`]).
+    pub(crate) fn kinematics_articulated(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        self.kinematics_pass::<true>(model, q, qd);
+    }
+
+    #[inline(always)]
+    fn kinematics_pass<const ART: bool>(&mut self, model: &Model, q: &[f64], qd: &[f64]) {
+        // Sines and cosines first, in a loop of their own: inside the
+        // recursion every libm call spills the frame being built.
+        for ((sc, dof), &qk) in self.sin_cos.iter_mut().zip(&model.dofs).zip(q) {
+            if let Freedom::Rotation(_) = dof.freedom {
+                *sc = qk.sin_cos();
+            }
+        }
         for (b, joint) in model.joints.iter().enumerate() {
             let shape = self.shape[b];
             let (mut r, mut o, mut v) = if joint.parent == NONE {
@@ -167,9 +211,15 @@ impl Workspace {
                     Freedom::Translation(0) => translate::<0>(&r, &mut o, &mut v, qk, qdk),
                     Freedom::Translation(1) => translate::<1>(&r, &mut o, &mut v, qk, qdk),
                     Freedom::Translation(_) => translate::<2>(&r, &mut o, &mut v, qk, qdk),
-                    Freedom::Rotation(0) => rotate::<0, 1, 2>(&mut r, &o, &mut v, qk, qdk),
-                    Freedom::Rotation(1) => rotate::<1, 2, 0>(&mut r, &o, &mut v, qk, qdk),
-                    Freedom::Rotation(_) => rotate::<2, 0, 1>(&mut r, &o, &mut v, qk, qdk),
+                    Freedom::Rotation(0) => {
+                        rotate::<0, 1, 2>(&mut r, &o, &mut v, self.sin_cos[k], qdk)
+                    }
+                    Freedom::Rotation(1) => {
+                        rotate::<1, 2, 0>(&mut r, &o, &mut v, self.sin_cos[k], qdk)
+                    }
+                    Freedom::Rotation(_) => {
+                        rotate::<2, 0, 1>(&mut r, &o, &mut v, self.sin_cos[k], qdk)
+                    }
                 };
                 self.s[k] = s;
                 self.c[k] = c;
@@ -184,8 +234,16 @@ impl Workspace {
             self.vel[b] = v;
             let body = &model.bodies[b];
             let c = self.pos[b] + rc * body.com;
-            self.inertia[b] = world_inertia(body.mass, &c, &rc, &body.inertia, shape.diagonal);
+            let inertia = world_inertia(body.mass, &c, &rc, &body.inertia, shape.diagonal);
+            self.inertia[b] = inertia;
             self.fext[b] = Spatial::ZERO;
+            if ART {
+                // A leaf's articulated inertia is formed where it is used.
+                if !shape.leaf {
+                    self.art[b] = ArticulatedInertia::rigid(&inertia);
+                }
+                self.force[b] = v.cross_force(&inertia.mul(&v));
+            }
         }
     }
 
@@ -204,7 +262,7 @@ impl Workspace {
     pub(crate) fn frame(&self, a: &Attach) -> M3 {
         if a.body == NONE {
             a.rot
-        } else if a.rot == M3::identity() {
+        } else if a.rot_identity {
             // Most markers keep their body's axes: skip the exact no-op product.
             self.rot[a.body]
         } else {
@@ -230,11 +288,11 @@ impl Workspace {
         }
     }
 
-    /// Adds a pure moment `m` (N·m, world) to `body`.
+    /// Adds a spatial force `f` (world, about O) to `body` (ground: ignored).
     #[inline]
-    pub(crate) fn apply_moment(&mut self, body: usize, m: &V3) {
+    pub(crate) fn apply_spatial(&mut self, body: usize, f: &Spatial) {
         if body != NONE {
-            self.fext[body].ang += m;
+            self.fext[body] += *f;
         }
     }
 
@@ -272,6 +330,100 @@ impl Workspace {
                 self.force[joint.parent] += f;
             }
         }
+    }
+
+    /// Forward dynamics by the articulated-body algorithm (RBDA Table 7.1,
+    /// in world coordinates, so without coordinate transforms): the
+    /// accelerations `qdd` under gravity, the external forces in the
+    /// workspace and the applied joint forces `tau`, after
+    /// [`Workspace::kinematics_articulated`]. O(n) and no mass matrix: each
+    /// freedom of a joint is a link of its own with massless frames in
+    /// between. `Err(k)`: the articulated inertia `D_k = S_kᵀ I^A S_k` of
+    /// coordinate k is not positive (the mass matrix is singular).
+    pub(crate) fn articulated(
+        &mut self,
+        model: &Model,
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), usize> {
+        // Inward: articulated inertias I^A and bias forces p^A, freedom by freedom.
+        for b in (0..model.joints.len()).rev() {
+            let joint = &model.joints[b];
+            // Children have larger indices: their contributions are in.
+            let mut ia = if self.shape[b].leaf {
+                ArticulatedInertia::rigid(&self.inertia[b])
+            } else {
+                self.art[b]
+            };
+            let mut pa = self.force[b] - self.fext[b];
+            for k in (joint.dof_start..joint.dof_start + joint.ndof).rev() {
+                let s = &self.s[k];
+                // A translation has S = (0, u) and c = (0, ω × u q̇): their
+                // zero halves are skipped.
+                let translation = matches!(model.dofs[k].freedom, Freedom::Translation(_));
+                let (u, d, sp) = if translation {
+                    let u = ia.mul_lin(&s.lin);
+                    (u, s.lin.dot(&u.lin), s.lin.dot(&pa.lin))
+                } else {
+                    let u = ia.mul(s);
+                    (u, s.dot(&u), s.dot(&pa))
+                };
+                if !(d > 0.0 && d.is_finite()) {
+                    return Err(k);
+                }
+                let inv = 1.0 / d;
+                let w = u.scale(inv);
+                let uk = (tau[k] - sp) * inv;
+                self.art_w[k] = w;
+                self.art_u[k] = uk;
+                if k == joint.dof_start && joint.parent == NONE {
+                    break; // nothing reads what the ground would see
+                }
+                // What the frame before this freedom sees: I^a = I^A − U D⁻¹ Uᵀ,
+                // p^a = p^A + I^a c + U D⁻¹ u.
+                ia.sub_outer(&u, &w);
+                let c = &self.c[k];
+                let iac = if translation {
+                    ia.mul_lin(&c.lin)
+                } else {
+                    ia.mul(c)
+                };
+                pa += iac + u.scale(uk);
+            }
+            if joint.parent != NONE {
+                self.art[joint.parent] += ia;
+                self.force[joint.parent] += pa;
+            }
+        }
+        // Outward: accelerations.
+        let a0 = Spatial::new(V3::zeros(), -model.gravity);
+        for (b, joint) in model.joints.iter().enumerate() {
+            let mut a = if joint.parent == NONE {
+                a0
+            } else {
+                self.acc[joint.parent]
+            };
+            for k in joint.dof_start..joint.dof_start + joint.ndof {
+                let (s, c) = (&self.s[k], &self.c[k]);
+                let qddk = match model.dofs[k].freedom {
+                    Freedom::Translation(_) => {
+                        a.lin += c.lin;
+                        let qddk = self.art_u[k] - self.art_w[k].dot(&a);
+                        a.lin += s.lin * qddk;
+                        qddk
+                    }
+                    Freedom::Rotation(_) => {
+                        a += *c;
+                        let qddk = self.art_u[k] - self.art_w[k].dot(&a);
+                        a += s.scale(qddk);
+                        qddk
+                    }
+                };
+                qdd[k] = qddk;
+            }
+            self.acc[b] = a;
+        }
+        Ok(())
     }
 
     /// Mass matrix H(q) into the workspace (its diagonal and the packed
@@ -324,6 +476,7 @@ impl Workspace {
             let d = d.sqrt();
             self.diag[k] = d;
             let inv = 1.0 / d;
+            self.inv_diag[k] = inv;
             // Ancestors have smaller indices, so their rows all lie before row k.
             let (before, row_k) = self.low.split_at_mut(start);
             let row_k = &mut row_k[..end - start];
@@ -362,7 +515,7 @@ impl Workspace {
             for &(i, p) in &self.desc[self.desc_start[j]..self.desc_start[j + 1]] {
                 s -= self.low[p] * x[i];
             }
-            x[j] = s / self.diag[j];
+            x[j] = s * self.inv_diag[j];
         }
         // L x = y.
         for i in 0..n {
@@ -371,7 +524,7 @@ impl Workspace {
             for (&j, &l) in anc.iter().zip(low) {
                 s -= l * x[j];
             }
-            x[i] = s / self.diag[i];
+            x[i] = s * self.inv_diag[i];
         }
     }
 
@@ -478,6 +631,8 @@ impl Workspace {
 /// Per-joint facts that let [`Workspace::kinematics`] skip exact no-ops.
 #[derive(Debug, Clone, Copy)]
 struct Shape {
+    /// No joint has this body as its parent.
+    leaf: bool,
     /// The joint frame on the parent has the parent's axes.
     rot_p_identity: bool,
     /// The joint frame on the child has the child's axes.
@@ -506,7 +661,7 @@ fn translate<const A: usize>(
 
 /// Rotation freedom about axis `A` of the current frame `r` through `o`:
 /// returns S = (u, o × u) and `(v × S) q̇`, adds `S q̇` to `v`, and turns `r`
-/// by `R_A(angle)`, which mixes only columns `I` and `J` ((A, I, J) cyclic):
+/// by `R_A(angle)` (given as its sine and cosine), which mixes only columns `I` and `J` ((A, I, J) cyclic):
 /// 12 flops instead of a 3×3 product, same values (the product's other
 /// terms are exact zeros).
 #[inline(always)]
@@ -514,14 +669,15 @@ fn rotate<const A: usize, const I: usize, const J: usize>(
     r: &mut M3,
     o: &V3,
     v: &mut Spatial,
-    angle: f64,
+    (sn, cs): (f64, f64),
     qd: f64,
 ) -> (Spatial, Spatial) {
     let u: V3 = r.fixed_view::<3, 1>(0, A).into();
     let s = Spatial::new(u, o.cross(&u));
-    let c = v.cross_motion(&s).scale(qd);
-    *v += s.scale(qd);
-    let (sn, cs) = angle.sin_cos();
+    // v × (S q̇) rather than (v × S) q̇: one scaling of S serves both.
+    let vj = s.scale(qd);
+    let c = v.cross_motion(&vj);
+    *v += vj;
     // R_A maps e_I to c e_I + s e_J and e_J to −s e_I + c e_J.
     let ri: V3 = r.fixed_view::<3, 1>(0, I).into();
     let rj: V3 = r.fixed_view::<3, 1>(0, J).into();
@@ -533,8 +689,8 @@ fn rotate<const A: usize, const I: usize, const J: usize>(
 /// Spatial inertia about O of a body of mass `m`, centre of mass `c` (world)
 /// and body-axes inertia `ib` about c, rotated by `r` (body → world):
 /// `I_O = r ib rᵀ + m (|c|² 1 − c cᵀ)` without the general 3×3 products:
-/// `r ib` as scaled columns when `ib` is diagonal, and the same values as
-/// [`SpatialInertia::from_body`] of `r ib rᵀ`.
+/// `r ib` as scaled columns when `ib` is diagonal, and only the six
+/// entries on and above the diagonal, mirrored (exactly symmetric).
 #[inline]
 fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialInertia {
     let ri = if diagonal {
@@ -547,19 +703,16 @@ fn world_inertia(m: f64, c: &V3, r: &M3, ib: &M3, diagonal: bool) -> SpatialIner
     } else {
         r * ib
     };
-    let cc = c.dot(c);
-    // Every entry in the product's own operation order: `r ib rᵀ` rounds to a
-    // matrix that is symmetric only to round-off, and the recursions see it as is.
-    let io = M3::from_fn(|row, col| {
-        let ic =
-            ri[(row, 0)] * r[(col, 0)] + ri[(row, 1)] * r[(col, 1)] + ri[(row, 2)] * r[(col, 2)];
-        if row == col {
-            ic + (cc - c[row] * c[col]) * m
-        } else {
-            ic - c[row] * c[col] * m
-        }
-    });
-    SpatialInertia { m, h: c * m, io }
+    let h = c * m;
+    let mcc = c.dot(&h);
+    let e = |row: usize, col: usize| {
+        ri[(row, 0)] * r[(col, 0)] + ri[(row, 1)] * r[(col, 1)] + ri[(row, 2)] * r[(col, 2)]
+            - c[row] * h[col]
+    };
+    let (xx, yy, zz) = (e(0, 0) + mcc, e(1, 1) + mcc, e(2, 2) + mcc);
+    let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
+    let io = M3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    SpatialInertia { m, h, io }
 }
 
 /// The factorisation's step for row k: scales row k of H by `inv` = 1 / L_kk
@@ -667,6 +820,14 @@ mod tests {
         ws.inverse_dynamics(&model, &q, &qd, &qdd, &mut back);
         for k in 0..n {
             assert!((back[k] - tau[k]).abs() <= 1e-10, "coordinate {k}");
+        }
+        // The articulated-body route (the right-hand side's) gives the same
+        // accelerations; same tolerance.
+        let mut aba = vec![0.0; n];
+        ws.kinematics_articulated(&model, &q, &qd);
+        ws.articulated(&model, &tau, &mut aba).unwrap();
+        for k in 0..n {
+            assert!((aba[k] - dense[k]).abs() <= 1e-10 * scale, "coordinate {k}");
         }
     }
 }

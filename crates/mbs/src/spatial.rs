@@ -112,6 +112,17 @@ impl std::ops::AddAssign for Spatial {
     }
 }
 
+impl std::ops::Neg for Spatial {
+    type Output = Spatial;
+    #[inline]
+    fn neg(self) -> Spatial {
+        Spatial {
+            ang: -self.ang,
+            lin: -self.lin,
+        }
+    }
+}
+
 impl std::ops::Sub for Spatial {
     type Output = Spatial;
     #[inline]
@@ -183,6 +194,137 @@ impl std::ops::AddAssign for SpatialInertia {
     }
 }
 
+/// Articulated-body inertia (world frame, about O): the symmetric 6×6
+/// matrix `[[aa, al], [alᵀ, ll]]` acting on motion vectors (ω, v_O). A
+/// rigid body's is `[[I_O, [h]×], [[h]×ᵀ, m 1]]`; the recursions of the
+/// articulated-body algorithm subtract rank-one terms from it, so every
+/// block is general (the diagonal ones symmetric). The products are
+/// written out: nalgebra's generic small-matrix loops cost about twice the
+/// instructions here.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArticulatedInertia {
+    /// Angular block, symmetric, stored as `[xx, yy, zz, xy, xz, yz]`.
+    aa: [f64; 6],
+    /// Coupling block: rows angular, columns linear.
+    al: [[f64; 3]; 3],
+    /// Linear block, symmetric, stored as `aa`.
+    ll: [f64; 6],
+}
+
+/// `s v` for a symmetric 3×3 matrix stored as `[xx, yy, zz, xy, xz, yz]`.
+#[inline(always)]
+fn sym_mul(s: &[f64; 6], v: &V3) -> V3 {
+    V3::new(
+        s[0] * v.x + s[3] * v.y + s[4] * v.z,
+        s[3] * v.x + s[1] * v.y + s[5] * v.z,
+        s[4] * v.x + s[5] * v.y + s[2] * v.z,
+    )
+}
+
+/// `s −= u wᵀ` on the stored (upper) entries of a symmetric 3×3 matrix.
+#[inline(always)]
+fn sym_sub_outer(s: &mut [f64; 6], u: &V3, w: &V3) {
+    s[0] -= u.x * w.x;
+    s[1] -= u.y * w.y;
+    s[2] -= u.z * w.z;
+    s[3] -= u.x * w.y;
+    s[4] -= u.x * w.z;
+    s[5] -= u.y * w.z;
+}
+
+impl ArticulatedInertia {
+    /// The articulated inertia of a single rigid body: its spatial inertia.
+    #[inline]
+    pub fn rigid(i: &SpatialInertia) -> ArticulatedInertia {
+        let (io, h, m) = (&i.io, &i.h, i.m);
+        ArticulatedInertia {
+            aa: [
+                io[(0, 0)],
+                io[(1, 1)],
+                io[(2, 2)],
+                io[(0, 1)],
+                io[(0, 2)],
+                io[(1, 2)],
+            ],
+            // [h]×
+            al: [[0.0, -h.z, h.y], [h.z, 0.0, -h.x], [-h.y, h.x, 0.0]],
+            ll: [m, m, m, 0.0, 0.0, 0.0],
+        }
+    }
+
+    /// `al v`.
+    #[inline(always)]
+    fn al_mul(&self, v: &V3) -> V3 {
+        let a = &self.al;
+        V3::new(
+            a[0][0] * v.x + a[0][1] * v.y + a[0][2] * v.z,
+            a[1][0] * v.x + a[1][1] * v.y + a[1][2] * v.z,
+            a[2][0] * v.x + a[2][1] * v.y + a[2][2] * v.z,
+        )
+    }
+
+    /// `alᵀ v`.
+    #[inline(always)]
+    fn al_tr_mul(&self, v: &V3) -> V3 {
+        let a = &self.al;
+        V3::new(
+            a[0][0] * v.x + a[1][0] * v.y + a[2][0] * v.z,
+            a[0][1] * v.x + a[1][1] * v.y + a[2][1] * v.z,
+            a[0][2] * v.x + a[1][2] * v.y + a[2][2] * v.z,
+        )
+    }
+
+    /// `I v` of a motion vector (force-like result).
+    #[inline]
+    pub fn mul(&self, v: &Spatial) -> Spatial {
+        Spatial {
+            ang: sym_mul(&self.aa, &v.ang) + self.al_mul(&v.lin),
+            lin: self.al_tr_mul(&v.ang) + sym_mul(&self.ll, &v.lin),
+        }
+    }
+
+    /// `I (0, u)`: the product with a translation axis, without its zero half.
+    #[inline]
+    pub fn mul_lin(&self, u: &V3) -> Spatial {
+        Spatial {
+            ang: self.al_mul(u),
+            lin: sym_mul(&self.ll, u),
+        }
+    }
+
+    /// Subtracts the rank-one term `u wᵀ` (u, w force-like 6-vectors, w a
+    /// multiple of u, so that the result stays symmetric; only the stored
+    /// entries are updated).
+    #[inline]
+    pub fn sub_outer(&mut self, u: &Spatial, w: &Spatial) {
+        sym_sub_outer(&mut self.aa, &u.ang, &w.ang);
+        sym_sub_outer(&mut self.ll, &u.lin, &w.lin);
+        let (ua, wl) = (&u.ang, &w.lin);
+        for (row, ui) in self.al.iter_mut().zip([ua.x, ua.y, ua.z]) {
+            row[0] -= ui * wl.x;
+            row[1] -= ui * wl.y;
+            row[2] -= ui * wl.z;
+        }
+    }
+}
+
+impl std::ops::AddAssign for ArticulatedInertia {
+    #[inline]
+    fn add_assign(&mut self, o: ArticulatedInertia) {
+        for (a, b) in self.aa.iter_mut().zip(o.aa) {
+            *a += b;
+        }
+        for (a, b) in self.ll.iter_mut().zip(o.ll) {
+            *a += b;
+        }
+        for (ra, rb) in self.al.iter_mut().zip(o.al) {
+            for (a, b) in ra.iter_mut().zip(rb) {
+                *a += b;
+            }
+        }
+    }
+}
+
 /// Elementary rotation matrix about axis `axis` (0 = x, 1 = y, 2 = z) by `angle` (rad).
 #[inline]
 pub fn rot_axis(axis: usize, angle: f64) -> M3 {
@@ -201,14 +343,35 @@ pub fn bryant(angles: &[f64; 3]) -> M3 {
 
 /// Rotation vector (axis × angle, rad) of a rotation matrix, the inverse of the
 /// exponential map; accurate for angles well below π.
+///
+/// With `w = vee(r − rᵀ) = 2 sin θ · axis` the result is `w θ / (2 sin θ)`.
+/// Below about 5.7° (sin² θ < 0.01, the range of a bushing) `θ / sin θ`
+/// is taken from its series in sin² θ, to round-off, instead of a square
+/// root and an `atan2`.
 pub fn rotation_vector(r: &M3) -> V3 {
     let w = V3::new(
         r[(2, 1)] - r[(1, 2)],
         r[(0, 2)] - r[(2, 0)],
         r[(1, 0)] - r[(0, 1)],
     );
-    let s = 0.5 * w.norm();
     let c = 0.5 * (r.trace() - 1.0);
+    let s2 = 0.25 * w.norm_squared();
+    if c > 0.0 && s2 < 0.01 {
+        // asin(s) / s = Σ (2n)! / (4ⁿ (n!)² (2n + 1)) s²ⁿ; the first omitted
+        // term is below 1.4e-16 for s² < 0.01.
+        const A: [f64; 7] = [
+            1.0,
+            1.0 / 6.0,
+            3.0 / 40.0,
+            5.0 / 112.0,
+            35.0 / 1152.0,
+            63.0 / 2816.0,
+            231.0 / 13312.0,
+        ];
+        let f = A.iter().rev().fold(0.0, |acc, &a| acc * s2 + a);
+        return w * (0.5 * f);
+    }
+    let s = s2.sqrt();
     let angle = s.atan2(c);
     if s < 1e-12 {
         // θ/(2 sin θ) → 1/2 as θ → 0.
@@ -241,6 +404,22 @@ mod tests {
     }
 
     #[test]
+    fn articulated_inertia_of_a_rigid_body_is_its_spatial_inertia() {
+        let c = V3::new(1.0, -2.0, 0.5);
+        let ic = M3::new(2.0, 0.1, 0.0, 0.1, 3.0, 0.2, 0.0, 0.2, 4.0);
+        let i = SpatialInertia::from_body(3.0, &c, &ic);
+        let a = ArticulatedInertia::rigid(&i);
+        let v = Spatial::new(V3::new(0.3, -0.7, 1.1), V3::new(2.0, 1.0, -1.0));
+        let (p, q) = (i.mul(&v), a.mul(&v));
+        // Tolerance: the same terms summed in another order.
+        assert!((p.ang - q.ang).norm() < 1e-13 && (p.lin - q.lin).norm() < 1e-13);
+        let u = V3::new(0.2, 0.4, -0.9);
+        let t = a.mul_lin(&u);
+        let r = i.mul(&Spatial::new(V3::zeros(), u));
+        assert!((t.ang - r.ang).norm() < 1e-13 && (t.lin - r.lin).norm() < 1e-13);
+    }
+
+    #[test]
     fn rotation_vector_inverts_axis_angle() {
         let axis = V3::new(1.0, 2.0, -0.5).normalize();
         let angle = 0.8;
@@ -248,5 +427,17 @@ mod tests {
         let rv = rotation_vector(r.matrix());
         // Tolerance: a few ulps of an O(1) computation.
         assert!((rv - axis * angle).norm() < 1e-13);
+        // The small-angle series, on both sides of its switch (sin θ = 0.1)
+        // and near zero: relative error at round-off level.
+        for angle in [1e-9, 1e-4, 0.01, 0.05, 0.0999, 0.1001, 0.2] {
+            let r =
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
+            let rv = rotation_vector(r.matrix());
+            assert!(
+                (rv - axis * angle).norm() < 4e-16 * angle,
+                "angle {angle}: {}",
+                (rv - axis * angle).norm() / angle
+            );
+        }
     }
 }
