@@ -162,6 +162,15 @@ pub fn compare(
             problems.push(format!("{key}: new in the report, not in the golden file"));
         }
     }
+    // A rule that matches nothing is a mistyped prefix (arrays flatten to
+    // `name[i]`, not `name.`): its tolerance silently never applies.
+    for (prefix, _, _) in &tol.overrides {
+        if !golden.keys().any(|k| k.starts_with(prefix.as_str())) {
+            problems.push(format!(
+                "{TOLERANCES}: override `{prefix}` matches no golden key (arrays flatten to `name[i]`)"
+            ));
+        }
+    }
     if problems.is_empty() {
         Ok(checked)
     } else {
@@ -309,6 +318,23 @@ mod tests {
             "{err}"
         );
         assert!(err.contains("b: new in the report"), "{err}");
+    }
+
+    #[test]
+    fn an_override_that_matches_nothing_fails() {
+        // `windows.` never matches the flattened array keys `windows[0]…`.
+        let t = Tolerances::from_json(&serde_json::json!({
+            "digits": 6, "rel": 1e-5, "abs": 1e-9,
+            "overrides": {"windows.": {"rel": 1e-3, "abs": 0.0}},
+            "ignore": []
+        }))
+        .unwrap();
+        let g = flat(serde_json::json!({"windows": [{"z": 1.0}]}));
+        let err = compare(&g, &g, &t).unwrap_err();
+        assert!(
+            err.contains("override `windows.` matches no golden key"),
+            "{err}"
+        );
     }
 
     #[test]
