@@ -35,7 +35,9 @@
 //! `y(τ) = D_0 + Σ_{j=1..k} D_j Π_{m<j} (τ − t_n + m h)/((m + 1) h)`, and its
 //! derivative. Restarts (initial, breakpoint, event) begin again at order 1.
 
-use super::common::{self, Restart, Stepper, clip_to_limit, h_floor, sys_err};
+use super::common::{
+    self, NewtonVerdict, Restart, Stepper, clip_to_limit, h_floor, newton_test, sys_err,
+};
 use super::lu::NewtonMatrix;
 use super::{OdeError, OdeSystem, Options, Stats};
 use nalgebra::DMatrix;
@@ -219,26 +221,23 @@ impl Bdf {
             if !dnorm.is_finite() {
                 return Ok(None);
             }
-            let eta = if it == 0 {
-                self.eta.max(f64::EPSILON).powf(0.8)
-            } else {
-                let theta = dnorm / dnorm_old;
-                self.theta_max = self.theta_max.max(theta);
-                if theta >= 0.99 {
-                    return Ok(None);
-                }
-                let left = (NEWTON_MAX_IT - 1 - it) as i32;
-                if theta.powi(left) / (1.0 - theta) * dnorm > self.newton_tol {
-                    return Ok(None);
-                }
-                theta / (1.0 - theta)
-            };
+            let verdict = newton_test(
+                it,
+                NEWTON_MAX_IT,
+                dnorm,
+                dnorm_old,
+                self.newton_tol,
+                &mut self.eta,
+                &mut self.theta_max,
+            );
+            if verdict == NewtonVerdict::Diverged {
+                return Ok(None);
+            }
             for r in 0..n {
                 self.z[r] += self.del[r];
                 self.dcor[r] += self.del[r];
             }
-            if dnorm == 0.0 || eta * dnorm <= self.newton_tol {
-                self.eta = eta;
+            if verdict == NewtonVerdict::Converged {
                 return Ok(Some(it + 1));
             }
             dnorm_old = dnorm;

@@ -137,3 +137,53 @@ pub(crate) fn clip_to_limit(t: f64, h: f64, t_limit: f64) -> (f64, bool) {
         (h, false)
     }
 }
+
+/// Verdict of one iteration of a modified Newton solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum NewtonVerdict {
+    /// The iterate (with this correction) is accepted.
+    Converged,
+    /// Iterate again.
+    Continue,
+    /// Diverging, or too slow to converge within the allowed iterations.
+    Diverged,
+}
+
+/// Hairer & Wanner's convergence test of modified Newton (*Solving ODEs II*,
+/// §IV.8) after iteration `it` (0-based) of at most `max_it`, with the
+/// correction norms `dnorm` and `dnorm_old` (the previous iteration's) in the
+/// error-weighted norm. Contraction `θ = dnorm/dnorm_old` (its maximum kept
+/// in `theta_max`), `η = θ/(1 − θ)`, for the first iteration
+/// `max(η_old, ε)^0.8` from the previous solve (`eta`, updated on
+/// convergence). Converged when `dnorm = 0` or `η·dnorm ≤ tol`; diverged when
+/// `θ ≥ 0.99` or `θ^(max_it−1−it)/(1 − θ)·dnorm > tol`.
+pub(crate) fn newton_test(
+    it: usize,
+    max_it: usize,
+    dnorm: f64,
+    dnorm_old: f64,
+    tol: f64,
+    eta: &mut f64,
+    theta_max: &mut f64,
+) -> NewtonVerdict {
+    let eta_now = if it == 0 {
+        eta.max(f64::EPSILON).powf(0.8)
+    } else {
+        let theta = dnorm / dnorm_old;
+        *theta_max = theta_max.max(theta);
+        if theta >= 0.99 {
+            return NewtonVerdict::Diverged;
+        }
+        let left = (max_it - 1 - it) as i32;
+        if theta.powi(left) / (1.0 - theta) * dnorm > tol {
+            return NewtonVerdict::Diverged;
+        }
+        theta / (1.0 - theta)
+    };
+    if dnorm == 0.0 || eta_now * dnorm <= tol {
+        *eta = eta_now;
+        NewtonVerdict::Converged
+    } else {
+        NewtonVerdict::Continue
+    }
+}

@@ -29,7 +29,9 @@
 //! `θ ≥ 0.99` or when `θ^(7−k)/(1−θ)·‖Δ‖` predicts no convergence within 7
 //! iterations.
 
-use super::common::{self, Restart, Stepper, clip_to_limit, h_floor, sys_err};
+use super::common::{
+    self, NewtonVerdict, Restart, Stepper, clip_to_limit, h_floor, newton_test, sys_err,
+};
 use super::lu::NewtonMatrix;
 use super::{OdeError, OdeSystem, Options, Stats};
 use nalgebra::DMatrix;
@@ -273,26 +275,23 @@ impl Esdirk {
             if !dnorm.is_finite() {
                 return Ok(false);
             }
-            let eta = if it == 0 {
-                self.eta.max(f64::EPSILON).powf(0.8)
-            } else {
-                let theta = dnorm / dnorm_old;
-                self.theta_max = self.theta_max.max(theta);
-                if theta >= 0.99 {
-                    return Ok(false);
+            match newton_test(
+                it,
+                NEWTON_MAX_IT,
+                dnorm,
+                dnorm_old,
+                NEWTON_TOL,
+                &mut self.eta,
+                &mut self.theta_max,
+            ) {
+                NewtonVerdict::Diverged => return Ok(false),
+                NewtonVerdict::Converged => {
+                    if it > 0 && dnorm / dnorm_old > THETA_STALE {
+                        self.extra_iterations += it;
+                    }
+                    return Ok(true);
                 }
-                let left = (NEWTON_MAX_IT - 1 - it) as i32;
-                if theta.powi(left) / (1.0 - theta) * dnorm > NEWTON_TOL {
-                    return Ok(false);
-                }
-                theta / (1.0 - theta)
-            };
-            if dnorm == 0.0 || eta * dnorm <= NEWTON_TOL {
-                self.eta = eta;
-                if it > 0 && dnorm / dnorm_old > THETA_STALE {
-                    self.extra_iterations += it;
-                }
-                return Ok(true);
+                NewtonVerdict::Continue => {}
             }
             dnorm_old = dnorm;
         }
