@@ -26,7 +26,9 @@
 //! iterations, fail on `θ ≥ 0.99` or a prediction of no convergence within
 //! four. The Jacobian is kept across steps, breakpoints and events; it is
 //! re-evaluated after a Newton failure with a stale one and before the
-//! next step when the contraction of the last one exceeded 0.5. The LU
+//! next step when the contraction of the last one exceeded 0.5, at the
+//! predicted end of the step being attempted `(t + h, y⁽⁰⁾)` (the one state
+//! Newton solves for; at the current state if that one is not finite). The LU
 //! factors are kept while `c` is unchanged (the step is changed at most once
 //! every `k + 1` steps). The Newton matrix is factored in half size for a
 //! second-order system (`lu::NewtonMatrix`).
