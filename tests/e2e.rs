@@ -410,6 +410,9 @@ fn the_three_integrators_agree_on_the_nonlinear_run() {
     for (method, (h, r)) in &runs[1..] {
         assert_eq!(h, h0, "{method}: same columns");
         assert_eq!(r.len(), r0.len(), "{method}: same rows");
+        // The option took effect: another method gives other round-off and
+        // truncation errors, so the files are not identical.
+        assert!(r != r0, "{method}: the same numbers as dopri5");
         for name in ["z", "z1", "z2", "z3", "phi", "theta", "phi3"] {
             let j = h.iter().position(|c| c == name).expect("paper output");
             let peak = r0.iter().fold(0.0f64, |m, row| m.max(row[j].abs()));

@@ -341,7 +341,7 @@ fn quarter_car_over_obstacle_with_lift_off_matches_separate_reference() {
             "quarter car, {method:?} rtol 1e-8: worst {worst_i} m, stats {:?}",
             run_i.stats
         );
-        // Tolerance 1e-7 m (measured 1.4e-8 ESDIRK): rtol 1e-8 on O(0.05 m)
+        // Tolerance 1e-7 m (measured 1.5e-8 ESDIRK, 1.8e-8 BDF): rtol 1e-8 on O(0.05 m)
         // states with error accumulation over ≈ 450 steps (ESDIRK) and two
         // located switches; the BDF restarts at order 1 after each.
         assert!(worst_i < 1e-7, "{method:?} largest difference {worst_i} m");

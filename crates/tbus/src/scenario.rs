@@ -52,19 +52,17 @@ impl Integrator {
     /// Options for the 29-body vehicle: [`trolleybus::Trolleybus::integrator_options`]
     /// with the chosen method and tolerances.
     pub fn for_vehicle(&self) -> mbs::ode::Options {
-        let base = trolleybus::Trolleybus::integrator_options();
-        mbs::ode::Options {
-            method: self.method.method(),
-            rtol: self.rtol,
-            atol: self.atol.unwrap_or(base.atol),
-            ..base
-        }
+        self.over(trolleybus::Trolleybus::integrator_options())
     }
 
     /// Options for a generic model file: the engine's defaults with the
     /// chosen method and tolerances.
     pub fn for_model_file(&self) -> mbs::ode::Options {
-        let base = mbs::ode::Options::default();
+        self.over(mbs::ode::Options::default())
+    }
+
+    /// `base` with the chosen method, rtol, and atol when one was given.
+    fn over(&self, base: mbs::ode::Options) -> mbs::ode::Options {
         mbs::ode::Options {
             method: self.method.method(),
             rtol: self.rtol,

@@ -359,6 +359,7 @@ impl Stepper for Bdf {
             let k = self.order;
             let alpha_k = alpha(k);
             let c = h / alpha_k;
+            let g: [f64; MAX_ORDER + 1] = std::array::from_fn(gamma);
             for r in 0..n {
                 let mut yp = 0.0;
                 let mut ps = 0.0;
@@ -366,7 +367,7 @@ impl Stepper for Bdf {
                     yp += self.d[j][r];
                 }
                 for j in 1..=k {
-                    ps += gamma(j) * self.d[j][r];
+                    ps += g[j] * self.d[j][r];
                 }
                 self.y_pred[r] = yp;
                 self.psi[r] = ps / alpha_k;
@@ -482,12 +483,12 @@ impl Stepper for Bdf {
                 self.h *= factor;
                 self.n_equal_steps = 0;
             }
-            let t_now = self.t;
-            let mut y_tmp = std::mem::take(&mut self.z);
-            let mut dy_tmp = std::mem::take(&mut self.f_cur);
-            self.interpolate(t_now, &mut y_tmp, &mut dy_tmp);
-            self.z = y_tmp;
-            self.f_cur = dy_tmp;
+            // y'(t_n) of the (re-gridded) interpolant: every product
+            // Π_{m<j} vanishes at τ = t_n and its derivative is 1/(j h).
+            let (order, h_now) = (self.order, self.h);
+            for r in 0..n {
+                self.f_cur[r] = (1..=order).map(|j| self.d[j][r] / (j as f64 * h_now)).sum();
+            }
             return Ok(());
         }
     }
