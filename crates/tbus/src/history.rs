@@ -80,6 +80,11 @@ impl History {
         self.t.len()
     }
 
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
     /// The CSV text: this run's provenance comment (none before
     /// [`crate::provenance::init`]), header `t,<names>` and one line per sample.
     pub fn to_csv(&self) -> String {
