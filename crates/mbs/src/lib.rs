@@ -99,7 +99,7 @@ pub use error::{MbsError, Result};
 pub use jacobian::JacobianKind;
 pub use model::{Model, ModelBuilder};
 pub use road_input::{FlatRoad, RoadInput};
-pub use simulate::Run;
+pub use simulate::{Run, Sample};
 pub use spec::{
     BodySpec, CoordinateRef, ElementSpec, GROUND, JointSpec, JointType, MarkerRef, MarkerSpec,
     ModelSpec, PreloadSpec, StopTarget,

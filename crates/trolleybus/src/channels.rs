@@ -801,7 +801,8 @@ impl Trolleybus {
 
     /// Simulates a passage from static equilibrium at t = 0 with the integrator
     /// `opts` and reports at `times` the paper's columns ([`PAPER_OUTPUTS`])
-    /// followed by the channels `names` (any of [`Self::channels`], or `all`).
+    /// followed by the channels `names` (any of [`Self::channels`], or `all`),
+    /// collected from [`Self::simulate_channel_rows`].
     ///
     /// # Errors
     /// [`TrolleybusError::UnknownChannel`] for a name this model does not
@@ -814,6 +815,48 @@ impl Trolleybus {
         opts: &mbs::ode::Options,
         names: &[&str],
     ) -> Result<Histories, TrolleybusError> {
+        let (cols, units) = self.channel_columns(names)?;
+        crate::model::collect_rows(cols, units, times.len(), |sink| {
+            self.simulate_channel_rows(passage, times, opts, names, sink)
+        })
+    }
+
+    /// Names and units of the columns of [`Self::simulate_channels`] and
+    /// [`Self::simulate_channel_rows`] for the channels `names`.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::UnknownChannel`] as [`Self::simulate_channels`].
+    pub fn channel_columns(
+        &self,
+        names: &[&str],
+    ) -> Result<(Vec<String>, Vec<String>), TrolleybusError> {
+        let sel = select(self.channel_entries(), names, "29-body model")?;
+        let h = histories(
+            Vec::new(),
+            Vec::new(),
+            &sel,
+            Vec::new(),
+            Default::default(),
+            Vec::new(),
+        );
+        Ok((h.names, h.units))
+    }
+
+    /// [`Self::simulate_channels`] without storing the run: each output time's
+    /// row (the values of [`Self::channel_columns`], in that order) goes to
+    /// `sink` as soon as the integrator has passed it, so memory does not grow
+    /// with the number of output times.
+    ///
+    /// # Errors
+    /// The sink's error; the errors of [`Self::simulate_channels`].
+    pub fn simulate_channel_rows<E: From<TrolleybusError>>(
+        &self,
+        passage: &road::Passage,
+        times: &[f64],
+        opts: &mbs::ode::Options,
+        names: &[&str],
+        sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
+    ) -> Result<crate::RunSummary, E> {
         let sel = select(self.channel_entries(), names, "29-body model")?;
         let model = &self.model;
         let missing = |name: String| TrolleybusError::MissingItem {
@@ -865,35 +908,33 @@ impl Trolleybus {
         let rx = model.coordinate_index("car_body", 3).unwrap_or(0);
         let ry = model.coordinate_index("car_body", 4).unwrap_or(0);
 
-        let mut sys = System::new(model.clone(), passage.clone())?;
+        let mut sys = System::new(model.clone(), passage.clone()).map_err(TrolleybusError::from)?;
         let y0 = self.equilibrium_state();
-        let run = sys.simulate(0.0, &y0, times, opts)?;
-        let paper = self.paper_columns(&mut sys, &run)?;
+        let paper0 = self.paper_outputs(&mut sys, &y0)?;
         // Air-spring deflections at static equilibrium, for the travel.
-        let eq_out = System::flat(model.clone()).evaluate(0.0, &y0)?.to_vec();
-
+        let eq_out = System::flat(model.clone())
+            .evaluate(0.0, &y0)
+            .map_err(TrolleybusError::from)?
+            .to_vec();
         let n = model.dof();
         let mut qdd = vec![0.0; n];
         let mut az = vec![0.0; point_sel.len()];
-        let mut extra = vec![Vec::with_capacity(run.t.len()); sel.len()];
-        for (k, (&t, y)) in run.t.iter().zip(&run.y).enumerate() {
-            let (q, qd) = y.split_at(n);
+        let row = |sys: &mut System, s: &mbs::Sample<'_>, row: &mut Vec<f64>| {
+            row.extend(self.paper_row(sys, s.t, s.y, &paper0)?);
+            let (q, qd) = s.y.split_at(n);
             if need_qdd {
-                // The accelerations the integrator saw: tyres in their contact
-                // state at t (the flags after the run are those of its end).
-                if let Some(c) = run.contact.get(k) {
-                    sys.set_contact(c);
-                }
-                sys.accelerations(t, q, qd, &mut qdd)?;
+                // The accelerations the integrator saw: the system's tyres are
+                // in their contact state at t.
+                sys.accelerations(s.t, q, qd, &mut qdd)?;
             }
             if !point_sel.is_empty() {
                 kin.vertical(model, q, qd, &qdd, &mut az);
             }
-            let out = &run.outputs[k];
+            let out = s.outputs;
             let mut next_point = 0;
-            for ((col, (_, quantity)), &src) in extra.iter_mut().zip(&sel).zip(&sources) {
+            for ((_, quantity), &src) in sel.iter().zip(&sources) {
                 let o = out.get(src).copied().unwrap_or_default();
-                col.push(match *quantity {
+                row.push(match *quantity {
                     Quantity::PointAz(_) => {
                         next_point += 1;
                         az[next_point - 1]
@@ -903,8 +944,11 @@ impl Trolleybus {
                     // mbs: force up on the wheel.
                     Quantity::TyreForce(_) => o.force,
                     Quantity::TyreContact(_) => {
-                        let c = run.contact.get(k).and_then(|c| c.get(src));
-                        if c.copied().unwrap_or(true) { 1.0 } else { 0.0 }
+                        if s.contact.get(src).copied().unwrap_or(true) {
+                            1.0
+                        } else {
+                            0.0
+                        }
                     }
                     // mbs spring: deflection = extension L − L_ref, force = tension.
                     Quantity::SpringTravel(_) => {
@@ -920,19 +964,9 @@ impl Trolleybus {
                     Quantity::ReboundStop(_) => -o.force,
                 });
             }
-        }
-        let events = run
-            .events
-            .iter()
-            .map(|e| {
-                (
-                    e.t,
-                    self.tyre_names.get(e.index).cloned().unwrap_or_default(),
-                    e.direction,
-                )
-            })
-            .collect();
-        Ok(histories(run.t, paper, &sel, extra, run.stats, events))
+            Ok(())
+        };
+        crate::model::stream_rows(self, &mut sys, &y0, times, opts, row, sink)
     }
 }
 

@@ -52,7 +52,8 @@ pub use data::{Source, VehicleData};
 pub use elements::{Linearity, Variant};
 pub use error::TrolleybusError;
 pub use model::{
-    BodyMode, ENVELOPE_DISPLACEMENT, ENVELOPE_ROTATION, Equilibrium, Histories, Trolleybus,
+    BodyMode, ENVELOPE_DISPLACEMENT, ENVELOPE_ROTATION, Equilibrium, Histories, RunSummary,
+    Trolleybus,
 };
 pub use seven::{Derivation, SevenDof, derive_7dof};
 pub use topology::{JointKind, Topology};

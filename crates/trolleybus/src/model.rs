@@ -123,6 +123,90 @@ impl Histories {
     }
 }
 
+/// What a streamed run ([`Trolleybus::simulate_rows`],
+/// [`Trolleybus::simulate_channel_rows`]) reports besides its rows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunSummary {
+    /// Integrator statistics.
+    pub stats: Stats,
+    /// Tyre lift-off (−1) and touchdown (+1) events: (time s, tyre name, direction).
+    pub events: Vec<(f64, String, i8)>,
+}
+
+/// Collects streamed rows into [`Histories`] with the given names and units.
+pub(crate) fn collect_rows(
+    names: Vec<String>,
+    units: Vec<String>,
+    capacity: usize,
+    run: impl FnOnce(
+        &mut dyn FnMut(f64, &[f64]) -> Result<(), TrolleybusError>,
+    ) -> Result<RunSummary, TrolleybusError>,
+) -> Result<Histories, TrolleybusError> {
+    let mut t = Vec::with_capacity(capacity);
+    let mut columns = vec![Vec::with_capacity(capacity); names.len()];
+    let summary = run(&mut |ti, row| {
+        t.push(ti);
+        for (c, &v) in columns.iter_mut().zip(row) {
+            c.push(v);
+        }
+        Ok(())
+    })?;
+    Ok(Histories {
+        t,
+        names,
+        units,
+        columns,
+        stats: summary.stats,
+        events: summary.events,
+    })
+}
+
+/// Runs `sys` over `times` from `y0` with `opts`, hands each sample to `row`
+/// (which computes a row into its buffer) and each row to `sink`; the first
+/// error of either ends the run and is returned.
+pub(crate) fn stream_rows<E, R>(
+    tb: &Trolleybus,
+    sys: &mut System,
+    y0: &[f64],
+    times: &[f64],
+    opts: &Options,
+    mut row: R,
+    mut sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
+) -> Result<RunSummary, E>
+where
+    E: From<TrolleybusError>,
+    R: FnMut(&mut System, &mbs::Sample<'_>, &mut Vec<f64>) -> Result<(), TrolleybusError>,
+{
+    let mut buf = Vec::new();
+    let mut refused: Option<E> = None;
+    let r = sys.simulate_into(0.0, y0, times, opts, |sys, s| {
+        buf.clear();
+        row(sys, s, &mut buf)?;
+        sink(s.t, &buf).map_err(|e| {
+            refused = Some(e);
+            // Stands in for the sink's own error, which is returned instead.
+            TrolleybusError::MissingItem {
+                item: "output sink".into(),
+                name: "refused a row".into(),
+            }
+        })
+    });
+    match r {
+        Ok(summary) => Ok(RunSummary {
+            stats: summary.stats,
+            events: summary
+                .events
+                .iter()
+                .map(|e| {
+                    let name = tb.tyre_names.get(e.index).cloned().unwrap_or_default();
+                    (e.t, name, e.direction)
+                })
+                .collect(),
+        }),
+        Err(e) => Err(refused.take().unwrap_or_else(|| e.into())),
+    }
+}
+
 /// One mode of the linearised model with its body-motion content.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyMode {
@@ -716,7 +800,8 @@ impl Trolleybus {
     }
 
     /// Simulates a passage from static equilibrium at t = 0 and reports at `times`
-    /// (sorted, ≥ 0) with the integrator `opts`.
+    /// (sorted, ≥ 0) with the integrator `opts`: the columns of
+    /// [`Self::history_columns`], collected from [`Self::simulate_rows`].
     ///
     /// # Errors
     /// `mbs` errors (a tyre unknown to the passage, integration failure).
@@ -726,10 +811,10 @@ impl Trolleybus {
         times: &[f64],
         opts: &Options,
     ) -> Result<Histories, TrolleybusError> {
-        let mut sys = System::new(self.model.clone(), passage.clone())?;
-        let y0 = self.equilibrium_state();
-        let run = sys.simulate(0.0, &y0, times, opts)?;
-        self.histories(&mut sys, &run)
+        let (names, units) = self.history_columns();
+        collect_rows(names, units, times.len(), |sink| {
+            self.simulate_rows(passage, times, opts, sink)
+        })
     }
 
     /// Simulates a passage with [`Self::integrator_options`].
@@ -766,9 +851,10 @@ impl Trolleybus {
         }
     }
 
-    fn histories(&self, sys: &mut System, run: &mbs::Run) -> Result<Histories, TrolleybusError> {
-        let n = self.model.dof();
-        let y0 = self.equilibrium_state();
+    /// Names and units of the columns of [`Self::simulate_with`] and
+    /// [`Self::simulate_rows`] (see [`Histories::names`]).
+    #[must_use]
+    pub fn history_columns(&self) -> (Vec<String>, Vec<String>) {
         let mut names: Vec<String> = PAPER_OUTPUTS.iter().map(|s| s.to_string()).collect();
         names.push("seat_acc".to_string());
         names.extend(self.tyre_names.iter().map(|t| format!("tyre_force.{t}")));
@@ -782,8 +868,41 @@ impl Trolleybus {
                 .iter()
                 .map(|t| format!("damper_force.{t}")),
         );
-        let mut columns = vec![Vec::with_capacity(run.t.len()); names.len()];
-        let spring0 = self.spring_lengths_at(sys, &y0)?;
+        let mut units: Vec<String> = PAPER_UNITS.iter().map(|s| s.to_string()).collect();
+        units.push("m/s²".to_string());
+        let groups = [
+            (self.tyre_names.len(), "N"),
+            (self.spring_names.len(), "m"),
+            (self.damper_names.len(), "N"),
+        ];
+        for (count, unit) in groups {
+            units.extend(std::iter::repeat_n(unit.to_string(), count));
+        }
+        (names, units)
+    }
+
+    /// [`Self::simulate_with`] without storing the run: each output time's row
+    /// (the values of [`Self::history_columns`], in that order) goes to `sink`
+    /// as soon as the integrator has passed it, so memory does not grow with
+    /// the number of output times. The first error of the sink ends the run and
+    /// is returned.
+    ///
+    /// # Errors
+    /// The sink's error; `mbs` errors (a tyre unknown to the passage,
+    /// integration failure); [`TrolleybusError::OutsideEnvelope`].
+    pub fn simulate_rows<E: From<TrolleybusError>>(
+        &self,
+        passage: &road::Passage,
+        times: &[f64],
+        opts: &Options,
+        sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
+    ) -> Result<RunSummary, E> {
+        let mut sys =
+            System::new(self.model.clone(), passage.clone()).map_err(|e| E::from(e.into()))?;
+        let n = self.model.dof();
+        let y0 = self.equilibrium_state();
+        let paper0 = self.paper_outputs(&mut sys, &y0)?;
+        let spring0 = self.spring_lengths_at(&mut sys, &y0)?;
         let idx = |name: &str| self.model.channel_index(name);
         let tyre_ch: Vec<Option<usize>> = self
             .tyre_names
@@ -796,99 +915,66 @@ impl Trolleybus {
             .map(|t| idx(&format!("damper.{t}")))
             .collect();
         let mut qdd = vec![0.0; n];
-        for (c, p) in columns.iter_mut().zip(self.paper_columns(sys, run)?) {
-            *c = p;
-        }
-        for (k, (&t, y)) in run.t.iter().zip(&run.y).enumerate() {
-            // The accelerations the integrator saw: tyres in their contact state
-            // at t (the flags after the run are those of its end).
-            if let Some(c) = run.contact.get(k) {
-                sys.set_contact(c);
-            }
-            sys.accelerations(t, &y[..n], &y[n..], &mut qdd)?;
-            columns[7].push(self.seat_acceleration(sys, y, &qdd)?);
-            let out = &run.outputs[k];
-            let mut c = 8;
+        let row = |sys: &mut System, s: &mbs::Sample<'_>, row: &mut Vec<f64>| {
+            row.extend(self.paper_row(sys, s.t, s.y, &paper0)?);
+            // The accelerations the integrator saw: the system's tyres are in
+            // their contact state at t.
+            sys.accelerations(s.t, &s.y[..n], &s.y[n..], &mut qdd)?;
+            row.push(self.seat_acceleration(sys, s.y, &qdd)?);
             for ch in &tyre_ch {
-                columns[c].push(ch.and_then(|i| out.get(i)).map_or(f64::NAN, |o| o.force));
-                c += 1;
+                row.push(
+                    ch.and_then(|i| s.outputs.get(i))
+                        .map_or(f64::NAN, |o| o.force),
+                );
             }
-            let l = self.spring_lengths_at(sys, y)?;
+            let l = self.spring_lengths_at(sys, s.y)?;
             for (li, l0) in l.iter().zip(&spring0) {
-                columns[c].push(l0 - li);
-                c += 1;
+                row.push(l0 - li);
             }
             for ch in &damper_ch {
                 // Joint damper: generalised force −f on the rod; f is the resisting force.
-                columns[c].push(ch.and_then(|i| out.get(i)).map_or(f64::NAN, |o| o.force));
-                c += 1;
+                row.push(
+                    ch.and_then(|i| s.outputs.get(i))
+                        .map_or(f64::NAN, |o| o.force),
+                );
             }
-        }
-        let events = run
-            .events
-            .iter()
-            .map(|e| {
-                (
-                    e.t,
-                    self.tyre_names.get(e.index).cloned().unwrap_or_default(),
-                    e.direction,
-                )
-            })
-            .collect();
-        let mut units: Vec<String> = PAPER_UNITS.iter().map(|s| s.to_string()).collect();
-        units.push("m/s²".to_string());
-        let groups = [
-            (self.tyre_names.len(), "N"),
-            (self.spring_names.len(), "m"),
-            (self.damper_names.len(), "N"),
-        ];
-        for (count, unit) in groups {
-            units.extend(std::iter::repeat_n(unit.to_string(), count));
-        }
-        Ok(Histories {
-            t: run.t.clone(),
-            names,
-            units,
-            columns,
-            stats: run.stats,
-            events,
-        })
+            Ok(())
+        };
+        stream_rows(self, &mut sys, &y0, times, opts, row, sink)
     }
 
-    /// The paper's outputs [`PAPER_OUTPUTS`] at every reported state, from static
-    /// equilibrium, checked against [`ENVELOPE_DISPLACEMENT`] and
-    /// [`ENVELOPE_ROTATION`].
-    pub(crate) fn paper_columns(
+    /// The paper's outputs [`PAPER_OUTPUTS`] at state `y` (time `t`), from static
+    /// equilibrium (`paper0`: [`Self::paper_outputs`] there), checked against
+    /// [`ENVELOPE_DISPLACEMENT`] and [`ENVELOPE_ROTATION`].
+    pub(crate) fn paper_row(
         &self,
         sys: &mut System,
-        run: &mbs::Run,
-    ) -> Result<Vec<Vec<f64>>, TrolleybusError> {
-        let y0 = self.equilibrium_state();
-        let paper0 = self.paper_outputs(sys, &y0)?;
-        let mut columns = vec![Vec::with_capacity(run.t.len()); PAPER_OUTPUTS.len()];
-        for (&t, y) in run.t.iter().zip(&run.y) {
-            let p = self.paper_outputs(sys, y)?;
-            for i in 0..7 {
-                let d = p[i] - paper0[i];
-                // φ, θ and φ3 are rotations; z, z1, z2, z3 displacements.
-                let (limit, unit) = if matches!(i, 0 | 1 | 6) {
-                    (ENVELOPE_ROTATION, "rad")
-                } else {
-                    (ENVELOPE_DISPLACEMENT, "m")
-                };
-                if d.is_nan() || d.abs() > limit {
-                    return Err(TrolleybusError::OutsideEnvelope {
-                        output: PAPER_OUTPUTS[i].to_string(),
-                        value: d,
-                        unit,
-                        time: t,
-                        limit,
-                    });
-                }
-                columns[i].push(d);
+        t: f64,
+        y: &[f64],
+        paper0: &[f64; 7],
+    ) -> Result<[f64; 7], TrolleybusError> {
+        let p = self.paper_outputs(sys, y)?;
+        let mut row = [0.0; 7];
+        for i in 0..7 {
+            let d = p[i] - paper0[i];
+            // φ, θ and φ3 are rotations; z, z1, z2, z3 displacements.
+            let (limit, unit) = if matches!(i, 0 | 1 | 6) {
+                (ENVELOPE_ROTATION, "rad")
+            } else {
+                (ENVELOPE_DISPLACEMENT, "m")
+            };
+            if d.is_nan() || d.abs() > limit {
+                return Err(TrolleybusError::OutsideEnvelope {
+                    output: PAPER_OUTPUTS[i].to_string(),
+                    value: d,
+                    unit,
+                    time: t,
+                    limit,
+                });
             }
+            row[i] = d;
         }
-        Ok(columns)
+        Ok(row)
     }
 
     fn spring_lengths_at(&self, sys: &mut System, y: &[f64]) -> Result<Vec<f64>, TrolleybusError> {
@@ -909,7 +995,11 @@ impl Trolleybus {
     }
 
     /// [φ, θ, z, z1, z2, z3, φ3] absolute (not yet relative to equilibrium).
-    fn paper_outputs(&self, sys: &mut System, y: &[f64]) -> Result<[f64; 7], TrolleybusError> {
+    pub(crate) fn paper_outputs(
+        &self,
+        sys: &mut System,
+        y: &[f64],
+    ) -> Result<[f64; 7], TrolleybusError> {
         let rx = self.model.coordinate_index("car_body", 3).unwrap_or(0);
         let ry = self.model.coordinate_index("car_body", 4).unwrap_or(0);
         let p = sys.marker_positions(

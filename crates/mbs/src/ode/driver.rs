@@ -5,7 +5,7 @@ use super::bdf::Bdf;
 use super::common::{Restart, Stepper, breakpoint_shift};
 use super::dopri5::Dopri5;
 use super::esdirk::Esdirk;
-use super::{EventAction, EventRecord, Method, OdeError, OdeSystem, Options, Solution, Stats};
+use super::{EventAction, EventRecord, Method, OdeError, OdeSystem, Options, Stats, Summary};
 
 /// Relative width of the final event bracket: `|Δt| ≤ EVENT_TOL·max(1,|t|)`.
 const EVENT_TOL: f64 = 1e-12;
@@ -13,20 +13,25 @@ const EVENT_TOL: f64 = 1e-12;
 /// the current time count as reached: no step that short is taken.
 const SNAP: f64 = 1e-13;
 
-pub(crate) fn integrate<S: OdeSystem>(
+pub(crate) fn integrate<S: OdeSystem, F>(
     sys: &mut S,
     t0: f64,
     y0: &[f64],
     output_times: &[f64],
     breakpoints: &[f64],
     opts: &Options,
-) -> Result<Solution, OdeError<S::Error>> {
+    sink: &mut F,
+) -> Result<Summary, OdeError<S::Error>>
+where
+    F: FnMut(&mut S, f64, &[f64], &[f64]) -> Result<(), S::Error>,
+{
     check(sys, t0, y0, output_times, breakpoints, opts)?;
     let n = y0.len();
+    let (times, bps) = (output_times, breakpoints);
     match opts.method {
-        Method::Dopri5 => run(sys, Dopri5::new(n, opts), t0, y0, output_times, breakpoints),
-        Method::Esdirk => run(sys, Esdirk::new(n, opts), t0, y0, output_times, breakpoints),
-        Method::Bdf => run(sys, Bdf::new(n, opts), t0, y0, output_times, breakpoints),
+        Method::Dopri5 => run(sys, Dopri5::new(n, opts), t0, y0, times, bps, sink),
+        Method::Esdirk => run(sys, Esdirk::new(n, opts), t0, y0, times, bps, sink),
+        Method::Bdf => run(sys, Bdf::new(n, opts), t0, y0, times, bps, sink),
     }
 }
 
@@ -117,28 +122,35 @@ struct Work {
     armed: Vec<bool>,
 }
 
-fn emit(sol: &mut Solution, t: f64, y: &[f64], dy: &[f64]) {
-    sol.t.push(t);
-    sol.y.push(y.to_vec());
-    sol.dy.push(dy.to_vec());
+/// Hands one output sample to the sink; its refusal ends the integration.
+fn emit<S: OdeSystem, F>(
+    sink: &mut F,
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    dy: &[f64],
+) -> Result<(), OdeError<S::Error>>
+where
+    F: FnMut(&mut S, f64, &[f64], &[f64]) -> Result<(), S::Error>,
+{
+    sink(sys, t, y, dy).map_err(|source| OdeError::Output { t, source })
 }
 
-fn run<S: OdeSystem, M: Stepper>(
+fn run<S: OdeSystem, M: Stepper, F>(
     sys: &mut S,
     mut st: M,
     t0: f64,
     y0: &[f64],
     output_times: &[f64],
     breakpoints: &[f64],
-) -> Result<Solution, OdeError<S::Error>> {
+    sink: &mut F,
+) -> Result<Summary, OdeError<S::Error>>
+where
+    F: FnMut(&mut S, f64, &[f64], &[f64]) -> Result<(), S::Error>,
+{
     let n = y0.len();
     let ne = sys.n_events();
-    let mut sol = Solution {
-        t: Vec::with_capacity(output_times.len()),
-        y: Vec::with_capacity(output_times.len()),
-        dy: Vec::with_capacity(output_times.len()),
-        ..Solution::default()
-    };
+    let mut sol = Summary::default();
     let Some(&t_end) = output_times.last() else {
         return Ok(sol);
     };
@@ -164,7 +176,9 @@ fn run<S: OdeSystem, M: Stepper>(
     st.restart(sys, t0, y0, t_f0, Restart::Initial, &mut stats)?;
     let mut k_out = 0;
     while k_out < output_times.len() && output_times[k_out] <= t0 {
-        emit(&mut sol, t0, st.y(), st.dy());
+        w.y.copy_from_slice(st.y());
+        w.dy.copy_from_slice(st.dy());
+        emit(sink, sys, t0, &w.y, &w.dy)?;
         k_out += 1;
     }
     if ne > 0 {
@@ -182,7 +196,7 @@ fn run<S: OdeSystem, M: Stepper>(
             w.y.copy_from_slice(st.y());
             w.dy.copy_from_slice(st.dy());
             while k_out < output_times.len() {
-                emit(&mut sol, output_times[k_out], &w.y, &w.dy);
+                emit(sink, sys, output_times[k_out], &w.y, &w.dy)?;
                 k_out += 1;
             }
             break;
@@ -202,7 +216,7 @@ fn run<S: OdeSystem, M: Stepper>(
             if let Some((tr, i, dir)) = locate_earliest(sys, &st, ta, tb, &mut w) {
                 while k_out < output_times.len() && output_times[k_out] <= tr {
                     st.dense(output_times[k_out], &mut w.y, &mut w.dy);
-                    emit(&mut sol, output_times[k_out], &w.y, &w.dy);
+                    emit(sink, sys, output_times[k_out], &w.y, &w.dy)?;
                     k_out += 1;
                 }
                 st.dense(tr, &mut w.y, &mut w.dy);
@@ -230,7 +244,7 @@ fn run<S: OdeSystem, M: Stepper>(
         }
         while k_out < output_times.len() && output_times[k_out] <= tb {
             st.dense(output_times[k_out], &mut w.y, &mut w.dy);
-            emit(&mut sol, output_times[k_out], &w.y, &w.dy);
+            emit(sink, sys, output_times[k_out], &w.y, &w.dy)?;
             k_out += 1;
         }
         if ne > 0 {

@@ -40,6 +40,13 @@ pub enum OdeError<E = String> {
         /// The system's error.
         source: E,
     },
+    /// The output sink of [`crate::ode::integrate_with`] refused a sample.
+    Output {
+        /// Time of the refused sample (s).
+        t: f64,
+        /// The sink's error.
+        source: E,
+    },
     /// The options or the arguments of `integrate` are invalid; the message
     /// names the offending field (`options.rtol`, `output_times[3]`, ...).
     InvalidOptions(String),
@@ -56,6 +63,10 @@ impl<E> OdeError<E> {
                 t,
                 source: f(source),
             },
+            OdeError::Output { t, source } => OdeError::Output {
+                t,
+                source: f(source),
+            },
             OdeError::InvalidOptions(m) => OdeError::InvalidOptions(m),
         }
     }
@@ -66,7 +77,8 @@ impl<E> OdeError<E> {
             OdeError::StepSizeTooSmall { t, .. }
             | OdeError::NonFinite { t }
             | OdeError::MaxSteps { t, .. }
-            | OdeError::System { t, .. } => Some(*t),
+            | OdeError::System { t, .. }
+            | OdeError::Output { t, .. } => Some(*t),
             OdeError::InvalidOptions(_) => None,
         }
     }
@@ -83,6 +95,7 @@ impl<E: fmt::Display> fmt::Display for OdeError<E> {
                 write!(f, "maximum number of steps ({steps}) reached at t = {t} s")
             }
             OdeError::System { t, source } => write!(f, "system error at t = {t} s: {source}"),
+            OdeError::Output { t, source } => write!(f, "output at t = {t} s: {source}"),
             OdeError::InvalidOptions(m) => write!(f, "invalid integrator input: {m}"),
         }
     }

@@ -81,13 +81,16 @@
 //!
 //! # Output
 //! `y` and `y'` at the requested times only, from the dense output of the
-//! step that contains each time (never by stepping onto output times).
+//! step that contains each time (never by stepping onto output times):
+//! collected in a [`Solution`] by [`integrate`], or handed one by one to a
+//! sink by [`integrate_with`], which stores nothing per output time.
 //!
 //! # Allocation
 //! All work vectors are allocated once per call of [`integrate`]; a step
 //! allocates nothing. The default finite-difference Jacobian allocates three
-//! vectors per Jacobian evaluation (rare events, not steps); the solution
-//! allocates its output vectors, one pair per output time.
+//! vectors per Jacobian evaluation (rare events, not steps); [`integrate`]'s
+//! solution allocates its output vectors, one pair per output time
+//! ([`integrate_with`] none).
 //!
 //! ```
 //! use mbs::ode::{integrate, Method, OdeSystem, Options};
@@ -254,6 +257,16 @@ pub struct Solution {
     pub stats: Stats,
 }
 
+/// What [`integrate_with`] returns: everything of a [`Solution`] but the
+/// samples, which went to the sink.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Summary {
+    /// Located events, in time order.
+    pub events: Vec<EventRecord>,
+    /// Work statistics.
+    pub stats: Stats,
+}
+
 /// One located event.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventRecord {
@@ -312,7 +325,51 @@ pub fn integrate<S: OdeSystem>(
     breakpoints: &[f64],
     opts: &Options,
 ) -> Result<Solution, OdeError<S::Error>> {
-    driver::integrate(sys, t0, y0, output_times, breakpoints, opts)
+    let mut t = Vec::with_capacity(output_times.len());
+    let mut y = Vec::with_capacity(output_times.len());
+    let mut dy = Vec::with_capacity(output_times.len());
+    let mut keep = |_: &mut S, ti: f64, yi: &[f64], dyi: &[f64]| {
+        t.push(ti);
+        y.push(yi.to_vec());
+        dy.push(dyi.to_vec());
+        Ok(())
+    };
+    let summary = driver::integrate(sys, t0, y0, output_times, breakpoints, opts, &mut keep)?;
+    Ok(Solution {
+        t,
+        y,
+        dy,
+        events: summary.events,
+        stats: summary.stats,
+    })
+}
+
+/// [`integrate`] without storing the samples: each output time's `(t, y, y')`
+/// goes to `sink` as soon as it is known, so that memory does not grow with the
+/// number of output times.
+///
+/// The sink is called in time order, between steps, with the system itself:
+/// the system's hybrid state (what [`OdeSystem::on_event`] switched) is the one
+/// the integrator had at `t`, and an output time equal to an event time is
+/// reported before the switch. The sink may evaluate the system (its
+/// right-hand side, outputs) but must leave its hybrid state as it found it.
+/// An `Err` from the sink ends the integration with [`OdeError::Output`].
+///
+/// # Errors
+/// As [`integrate`], and [`OdeError::Output`].
+pub fn integrate_with<S: OdeSystem, F>(
+    sys: &mut S,
+    t0: f64,
+    y0: &[f64],
+    output_times: &[f64],
+    breakpoints: &[f64],
+    opts: &Options,
+    mut sink: F,
+) -> Result<Summary, OdeError<S::Error>>
+where
+    F: FnMut(&mut S, f64, &[f64], &[f64]) -> Result<(), S::Error>,
+{
+    driver::integrate(sys, t0, y0, output_times, breakpoints, opts, &mut sink)
 }
 
 /// Forward-difference Jacobian `∂f/∂y` of `sys` at `(t, y)` into `jac`

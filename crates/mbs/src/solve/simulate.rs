@@ -3,7 +3,7 @@
 
 use crate::error::{MbsError, Result};
 use crate::jacobian::JacobianKind;
-use crate::ode::{self, EventAction, EventRecord, OdeSystem, Options, Stats};
+use crate::ode::{self, EventAction, EventRecord, OdeError, OdeSystem, Options, Stats, Summary};
 use crate::system::{Channel, ContactMode, System};
 
 impl OdeSystem for System {
@@ -86,11 +86,31 @@ impl Run {
     }
 }
 
+/// One output sample of [`System::simulate_into`].
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Output time (s).
+    pub t: f64,
+    /// State `[q, q̇]` at `t`.
+    pub y: &'a [f64],
+    /// Its derivative `[q̇, q̈]` (from the dense output).
+    pub dy: &'a [f64],
+    /// Element outputs at `t` (one [`Channel`] per channel of
+    /// [`crate::Model::channel_names`]): the forces the integrator applied, with
+    /// each tyre in the contact state it had at `t`.
+    pub outputs: &'a [Channel],
+    /// Contact flag of every tyre (event order) at `t`; at an output time equal
+    /// to an event time, the state before the switch.
+    pub contact: &'a [bool],
+}
+
 impl System {
     /// Integrates from `(t0, y0)` and reports at `output_times` (sorted, ≥ t0).
     /// Tyre contact flags are initialised from the sign of the deflections at
     /// t0; the road's breakpoints are passed to the integrator so that no step
     /// crosses a profile edge.
+    ///
+    /// Collects every sample of [`System::simulate_into`] in a [`Run`].
     pub fn simulate(
         &mut self,
         t0: f64,
@@ -98,75 +118,108 @@ impl System {
         output_times: &[f64],
         opts: &Options,
     ) -> Result<Run> {
-        self.init_contact(t0, y0);
-        let contact0 = self.contact().to_vec();
-        let bps = self.breakpoints();
-        let sol = ode::integrate(self, t0, y0, output_times, &bps, opts)?;
-        self.check_bryant_angles(&sol.t, &sol.y)?;
-        let end_contact = self.contact().to_vec();
-        // Outputs are re-evaluated at the reported states in the contact state the
-        // integrator had there (replaying the events), so that they show the forces
-        // that were applied, not a recomputation from the geometry alone.
-        let events_mode = self.contact_mode() == ContactMode::Events;
-        let mut flags = contact0;
-        let mut next_event = 0;
-        let mut outputs = Vec::with_capacity(sol.t.len());
-        let mut contact = Vec::with_capacity(sol.t.len());
-        let mut failure = None;
-        for (t, y) in sol.t.iter().zip(&sol.y) {
-            if events_mode {
-                while let Some(e) = sol.events.get(next_event)
-                    && e.t < *t
-                {
-                    if let Some(c) = flags.get_mut(e.index) {
-                        *c = e.direction > 0;
-                    }
-                    next_event += 1;
-                }
-                self.set_contact(&flags);
-            }
-            match self.evaluate(*t, y) {
-                Ok(o) => outputs.push(o.to_vec()),
-                Err(e) => {
-                    failure = Some(e);
-                    break;
-                }
-            }
-            if events_mode {
-                contact.push(flags.clone());
-            } else {
-                contact.push(self.state_contact(*t, y));
-            }
-        }
-        self.set_contact(&end_contact);
-        if let Some(e) = failure {
-            return Err(e);
-        }
+        let n_out = output_times.len();
+        let mut t = Vec::with_capacity(n_out);
+        let mut y = Vec::with_capacity(n_out);
+        let mut outputs = Vec::with_capacity(n_out);
+        let mut contact = Vec::with_capacity(n_out);
+        let summary = self.simulate_into(t0, y0, output_times, opts, |_, s: &Sample| {
+            t.push(s.t);
+            y.push(s.y.to_vec());
+            outputs.push(s.outputs.to_vec());
+            contact.push(s.contact.to_vec());
+            Ok::<(), MbsError>(())
+        })?;
         Ok(Run {
-            t: sol.t,
-            y: sol.y,
+            t,
+            y,
             outputs,
             contact,
-            events: sol.events,
-            stats: sol.stats,
+            events: summary.events,
+            stats: summary.stats,
         })
     }
 
-    /// Refuses a run in which a second Bryant angle came within
-    /// [`crate::BRYANT_LIMIT`] of ±π/2 at an output time.
-    fn check_bryant_angles(&self, t: &[f64], y: &[Vec<f64>]) -> Result<()> {
-        let limit = std::f64::consts::FRAC_PI_2 - crate::BRYANT_LIMIT;
-        let coords = self.model().bryant_second_angles();
-        for (ti, yi) in t.iter().zip(y) {
-            for &k in &coords {
-                if yi[k].abs() > limit {
-                    return Err(crate::MbsError::NearSingularAngle {
-                        coordinate: self.model().coordinate_names()[k].clone(),
-                        angle: yi[k],
-                        time: *ti,
-                        margin_deg: crate::BRYANT_LIMIT.to_degrees(),
-                    });
+    /// [`System::simulate`] without storing the samples: each output time's
+    /// [`Sample`] goes to `sink` as soon as the integrator has passed it, so
+    /// that memory does not grow with the number of output times.
+    ///
+    /// The outputs are evaluated at the reported state with each tyre in the
+    /// contact state the integrator had there, so they show the forces that
+    /// were applied, not a recomputation from the geometry alone. Every sample
+    /// is checked against [`crate::BRYANT_LIMIT`] before it is evaluated. The
+    /// sink gets the system to evaluate more (accelerations, marker
+    /// positions); the tyres' contact flags are restored after each call.
+    ///
+    /// # Errors
+    /// The sink's own error, [`MbsError::NearSingularAngle`], and the
+    /// integration and evaluation failures of [`System::simulate`].
+    pub fn simulate_into<E, F>(
+        &mut self,
+        t0: f64,
+        y0: &[f64],
+        output_times: &[f64],
+        opts: &Options,
+        mut sink: F,
+    ) -> std::result::Result<Summary, E>
+    where
+        E: From<MbsError>,
+        F: FnMut(&mut System, &Sample<'_>) -> std::result::Result<(), E>,
+    {
+        self.init_contact(t0, y0);
+        let bps = self.breakpoints();
+        let events_mode = self.contact_mode() == ContactMode::Events;
+        let bryant = self.model().bryant_second_angles();
+        let mut outputs: Vec<Channel> = Vec::new();
+        let mut flags: Vec<bool> = Vec::new();
+        let mut refused: Option<E> = None;
+        let result =
+            ode::integrate_with(self, t0, y0, output_times, &bps, opts, |sys, t, y, dy| {
+                sys.check_bryant_angles(&bryant, t, y)?;
+                if events_mode {
+                    flags.clear();
+                    flags.extend_from_slice(sys.contact());
+                } else {
+                    flags = sys.state_contact(t, y);
                 }
+                outputs.clear();
+                outputs.extend_from_slice(sys.evaluate(t, y)?);
+                let sample = Sample {
+                    t,
+                    y,
+                    dy,
+                    outputs: &outputs,
+                    contact: &flags,
+                };
+                let saved = sys.contact().to_vec();
+                let r = sink(sys, &sample);
+                sys.set_contact(&saved);
+                r.map_err(|e| {
+                    refused = Some(e);
+                    // Stands in for the sink's own error, which is returned instead.
+                    crate::error::invalid("output sink", "refused a sample")
+                })
+            });
+        match result {
+            Ok(summary) => Ok(summary),
+            Err(OdeError::Output { source, .. }) => Err(refused.unwrap_or_else(|| source.into())),
+            Err(e) => Err(MbsError::from(e).into()),
+        }
+    }
+
+    /// Refuses a state in which a second Bryant angle has come within
+    /// [`crate::BRYANT_LIMIT`] of ±π/2.
+    /// `coords`: [`crate::Model::bryant_second_angles`].
+    fn check_bryant_angles(&self, coords: &[usize], t: f64, y: &[f64]) -> Result<()> {
+        let limit = std::f64::consts::FRAC_PI_2 - crate::BRYANT_LIMIT;
+        for &k in coords {
+            if y[k].abs() > limit {
+                return Err(crate::MbsError::NearSingularAngle {
+                    coordinate: self.model().coordinate_names()[k].clone(),
+                    angle: y[k],
+                    time: t,
+                    margin_deg: crate::BRYANT_LIMIT.to_degrees(),
+                });
             }
         }
         Ok(())
