@@ -9,7 +9,7 @@
 //! | an obstacle no tyre reaches (laterally, or beyond the run) | – | always |
 //! | the shortest road wavelength at the output rate | – | fewer than [`SAMPLES_PER_WAVE`] samples per period |
 //! | unstable mode at equilibrium (Re λ > 0) | in every run | in `tbus modes` |
-//! | memory of the 29-body run's record | more than is available | more than 1 GB |
+//! | memory a run holds (study: its histories; influence: one history per thread; mbs: only its times) | more than is available | more than 1 GB |
 //!
 //! The multibody engine and the vehicle model refuse motion beyond their range on
 //! their own (`mbs::MbsError::NearSingularAngle`, `trolleybus::TrolleybusError::OutsideEnvelope`).
@@ -192,20 +192,34 @@ fn wavelengths(sc: &Scenario, track: &Track) {
     }
 }
 
-/// Memory the 29-body model's run holds per output sample (bytes): its state,
-/// derivative and every element channel, then the history. Measured with
-/// `/usr/bin/time -v tbus mbs --t-end 60`: 276 MB peak at 60 001 samples, 25 MB of
-/// it before the run, so 4.2 kB per sample; 4.5 kB leaves margin.
-pub const MBS_BYTES_PER_SAMPLE: f64 = 4.5e3;
-/// Estimated memory above which a run warns (bytes).
-pub const MEMORY_WARN: f64 = 1.0e9;
+/// Memory `tbus study` holds per output sample (bytes): both models' histories
+/// (the paper's columns and the ride channels, 8 bytes a value) for the report,
+/// the plots and the comfort figures; the 29-body run itself streams its rows
+/// and the CSVs are written row by row. Measured with `/usr/bin/time -f %M
+/// tbus study --t-end 20` and `--t-end 40`: 23.1 MB and 35.7 MB peak, so
+/// 0.63 kB per sample; 0.8 kB leaves margin.
+pub const STUDY_BYTES_PER_SAMPLE: f64 = 0.8e3;
 
-/// Warns before a 29-body run whose output record would hold more than
-/// [`MEMORY_WARN`], and refuses one that would need more than the memory
-/// available now (`MemAvailable` of `/proc/meminfo`, where there is one).
-pub fn memory(sc: &Scenario, runs: usize) -> Result<()> {
+/// Memory a 29-body run collected into a history holds per output sample
+/// (bytes): ≈ 30 columns of 8 bytes and the copy of the paper's columns
+/// (`tbus influence`, one per thread).
+pub const RUN_BYTES_PER_SAMPLE: f64 = 0.4e3;
+
+/// Memory a streamed run (`tbus mbs`, written to its CSV as it is computed)
+/// holds per output sample (bytes): the output times. Measured: 7.5 MB peak at
+/// `--t-end 20` and 7.9 MB at `--t-end 40`, 18 bytes per sample.
+pub const STREAM_BYTES_PER_SAMPLE: f64 = 24.0;
+
+/// Above this a run warns (bytes).
+pub const MEMORY_WARN: f64 = 1e9;
+
+/// Warns before a run whose output record would hold more than
+/// [`MEMORY_WARN`] at `bytes_per_sample`, and refuses one that would need
+/// more than the memory available now (`MemAvailable` of `/proc/meminfo`,
+/// where there is one). `what` names the run in the message.
+pub fn memory(sc: &Scenario, bytes_per_sample: f64, what: &str) -> Result<()> {
     let samples = sc.times().len() as f64;
-    let need = samples * MBS_BYTES_PER_SAMPLE * runs as f64;
+    let need = samples * bytes_per_sample;
     let gb = need / 1e9;
     if let Some(avail) = available_memory()
         && need > 0.8 * avail
@@ -213,7 +227,7 @@ pub fn memory(sc: &Scenario, runs: usize) -> Result<()> {
         return Err(CliError::Option {
             name: "t-end",
             reason: format!(
-                "{} s at {} Hz is {samples} samples: the 29-body run would hold about {gb:.1} GB, \
+                "{} s at {} Hz is {samples} samples: {what} would hold about {gb:.1} GB, \
                  more than the {:.1} GB available; shorten --t-end or lower --sample-rate",
                 sc.t_end,
                 sc.sample_rate,
@@ -223,7 +237,7 @@ pub fn memory(sc: &Scenario, runs: usize) -> Result<()> {
     }
     if need > MEMORY_WARN {
         warn(format!(
-            "{} s at {} Hz is {samples} samples: the 29-body run will hold about {gb:.1} GB in memory",
+            "{} s at {} Hz is {samples} samples: {what} will hold about {gb:.1} GB in memory",
             sc.t_end, sc.sample_rate
         ));
     }

@@ -18,6 +18,26 @@ use std::path::Path;
 
 use crate::error::{CliError, Result};
 
+/// The CSV header line `t,<names>` (with its newline).
+pub fn csv_header<S: AsRef<str>>(names: &[S]) -> String {
+    let mut s = String::from("t");
+    for n in names {
+        s.push(',');
+        s.push_str(n.as_ref());
+    }
+    s.push('\n');
+    s
+}
+
+/// Appends one CSV line `t,<row>` (shortest round-trip representation).
+pub fn push_csv_row(s: &mut String, t: f64, row: &[f64]) {
+    let _ = write!(s, "{t}");
+    for x in row {
+        let _ = write!(s, ",{x}");
+    }
+    s.push('\n');
+}
+
 /// The value columns of a model history, in CSV order after `t`.
 pub const STUDY_COLUMNS: [&str; 7] = ["phi", "theta", "z", "z1", "z2", "z3", "phi3"];
 
@@ -90,20 +110,37 @@ impl History {
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.len() * (1 + self.names.len()) * 12);
         s.push_str(&crate::provenance::csv_comment());
-        s.push('t');
-        for n in &self.names {
-            s.push(',');
-            s.push_str(n);
-        }
-        s.push('\n');
+        s.push_str(&csv_header(&self.names));
+        let mut row = Vec::with_capacity(self.columns.len());
         for i in 0..self.len() {
-            let _ = write!(s, "{}", self.t[i]);
-            for c in &self.columns {
-                let _ = write!(s, ",{}", c[i]);
-            }
-            s.push('\n');
+            row.clear();
+            row.extend(self.columns.iter().map(|c| c[i]));
+            push_csv_row(&mut s, self.t[i], &row);
         }
         s
+    }
+
+    /// Writes the CSV form of the columns `names` (in that order; unknown names
+    /// are left out) to `w` row by row, as [`Self::to_csv`] would print them,
+    /// without building the text in memory.
+    pub fn write_csv(&self, names: &[&str], w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let cols: Vec<(&str, &[f64])> = names
+            .iter()
+            .filter_map(|n| self.column(n).map(|c| (*n, c)))
+            .collect();
+        let head: Vec<&str> = cols.iter().map(|c| c.0).collect();
+        w.write_all(crate::provenance::csv_comment().as_bytes())?;
+        w.write_all(csv_header(&head).as_bytes())?;
+        let mut line = String::new();
+        let mut row = Vec::with_capacity(cols.len());
+        for i in 0..self.len() {
+            row.clear();
+            row.extend(cols.iter().map(|c| c.1[i]));
+            line.clear();
+            push_csv_row(&mut line, self.t[i], &row);
+            w.write_all(line.as_bytes())?;
+        }
+        Ok(())
     }
 
     /// Parses CSV text (first column must be `t`); `path` names the file in errors.

@@ -190,6 +190,84 @@ pub fn trolleybus_channels(
     Ok(from_histories(h))
 }
 
+/// An error inside a streamed run: the model's, or the writing of a row.
+enum StreamError {
+    Model(trolleybus::TrolleybusError),
+    Cli(CliError),
+}
+
+impl From<trolleybus::TrolleybusError> for StreamError {
+    fn from(e: trolleybus::TrolleybusError) -> Self {
+        StreamError::Model(e)
+    }
+}
+
+/// The 29-body model's response over the scenario written to the CSV file `out`
+/// as it is computed (memory independent of the run's length): the columns
+/// [`STUDY_COLUMNS`], followed by the output channels `names` if any. The
+/// integrator statistics are recorded in this run's provenance, which heads the
+/// file. Returns the number of rows and the last time.
+pub fn stream_trolleybus_csv(
+    tb: &trolleybus::Trolleybus,
+    sc: &Scenario,
+    names: &[&str],
+    out: &std::path::Path,
+) -> Result<(usize, f64)> {
+    let variant = tb.variant();
+    let context = format!("29-body simulation ({})", variant.name());
+    let passage = sc.passage(tb.road_tyres())?;
+    let times = sc.times();
+    let opts = sc.integrator.for_vehicle();
+    let (columns, width) = if names.is_empty() {
+        let (all, _) = tb.history_columns();
+        // The paper's columns come first (trolleybus::PAPER_OUTPUTS).
+        let width = STUDY_COLUMNS.len();
+        if all
+            .get(..width)
+            .is_none_or(|c| c.iter().zip(STUDY_COLUMNS).any(|(a, b)| a != b))
+        {
+            return Err(CliError::Model {
+                context,
+                reason: format!("the model's first columns are not {STUDY_COLUMNS:?}"),
+            });
+        }
+        (STUDY_COLUMNS.iter().map(|s| s.to_string()).collect(), width)
+    } else {
+        let (c, _) = tb
+            .channel_columns(names)
+            .map_err(CliError::model(context.clone()))?;
+        let width = c.len();
+        (c, width)
+    };
+    let mut file = crate::output::StreamFile::create(out)?;
+    file.append(crate::history::csv_header(&columns).as_bytes())?;
+    let mut line = String::new();
+    let (mut rows, mut last) = (0usize, 0.0);
+    let mut sink = |t: f64, row: &[f64]| -> std::result::Result<(), StreamError> {
+        line.clear();
+        crate::history::push_csv_row(&mut line, t, &row[..width.min(row.len())]);
+        rows += 1;
+        last = t;
+        file.append(line.as_bytes()).map_err(StreamError::Cli)
+    };
+    let summary = if names.is_empty() {
+        tb.simulate_rows(&passage, &times, &opts, &mut sink)
+    } else {
+        tb.simulate_channel_rows(&passage, &times, &opts, names, &mut sink)
+    };
+    let summary = summary.map_err(|e| match e {
+        StreamError::Model(e) => CliError::model(context)(e),
+        StreamError::Cli(e) => e,
+    })?;
+    crate::provenance::record_run(
+        &format!("29-body {}", variant.name()),
+        &opts,
+        &summary.stats,
+    );
+    file.finish_with_head(&crate::provenance::csv_comment())?;
+    Ok((rows, last))
+}
+
 /// The linear model's modes.
 pub fn linear_modes(model: &linear7::Model) -> Vec<ModeRow> {
     model

@@ -269,6 +269,18 @@ fn write_new(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     f.sync_all()
 }
 
+/// As [`write_new`], the content given to `writer` (buffered).
+fn write_new_with(path: &Path, writer: Writer<'_>) -> std::io::Result<()> {
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+    writer(&mut w)?;
+    let f = w.into_inner().map_err(|e| e.into_error())?;
+    f.sync_all()
+}
+
 /// Syncs a directory so that a rename in it is durable (best effort: not every
 /// platform can open a directory).
 fn sync_dir(dir: &Path) {
@@ -313,6 +325,171 @@ fn write_atomic_now(path: &Path, bytes: &[u8]) -> Result<()> {
     }
 }
 
+/// A file written as it is computed and published only when complete: the bytes
+/// go to a temporary file beside `path` (buffered), and [`StreamFile::finish`]
+/// syncs it and renames it into place, so memory does not grow with the file and
+/// a failed or interrupted run leaves the old file (or none) as
+/// [`write_atomic`] does. Dropped unfinished, the temporary is removed (an
+/// interrupt removes it too).
+pub struct StreamFile {
+    path: PathBuf,
+    tmp: Option<Temp>,
+    created: Option<Temp>,
+    w: Option<std::io::BufWriter<File>>,
+}
+
+impl StreamFile {
+    /// Starts the file for `path` (refused if `path` exists and is not a regular
+    /// file; a missing last directory is created, and removed again on failure).
+    pub fn create(path: &Path) -> Result<Self> {
+        if let Ok(m) = std::fs::symlink_metadata(path)
+            && !m.is_file()
+        {
+            return Err(refuse(path, "is not a regular file"));
+        }
+        let created = ensure_parent(path)?;
+        let tmp = Temp::new(temp_name(path, "tmp"));
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(tmp.path())
+            .map_err(|source| CliError::Write {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp: Some(tmp),
+            created,
+            w: Some(std::io::BufWriter::with_capacity(1 << 16, f)),
+        })
+    }
+
+    /// Appends `bytes`.
+    pub fn append(&mut self, bytes: &[u8]) -> Result<()> {
+        let path = &self.path;
+        match self.w.as_mut() {
+            Some(w) => w.write_all(bytes).map_err(|source| CliError::Write {
+                path: path.clone(),
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Publishes `head` followed by everything written so far: for a first line
+    /// known only at the end of the run (the provenance comment with the
+    /// integrator's statistics). The body is copied once behind the head, so the
+    /// file's size on disk is needed twice for a moment, memory not at all.
+    pub fn finish_with_head(mut self, head: &str) -> Result<()> {
+        if head.is_empty() {
+            return self.finish();
+        }
+        let err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| CliError::Write { path, source }
+        };
+        let Some(w) = self.w.take() else {
+            return Ok(());
+        };
+        let body = w
+            .into_inner()
+            .map_err(|e| err(&self.path)(e.into_error()))?;
+        drop(body);
+        let Some(body_tmp) = self.tmp.take() else {
+            return Ok(());
+        };
+        let whole = Temp::new(temp_name(&self.path, "tmp2"));
+        let copied = (|| {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(whole.path())?;
+            f.write_all(head.as_bytes())?;
+            let mut src = File::open(body_tmp.path())?;
+            std::io::copy(&mut src, &mut f)?;
+            f.sync_all()
+        })();
+        body_tmp.remove();
+        if let Err(e) = copied {
+            whole.remove();
+            return Err(err(&self.path)(e));
+        }
+        self.tmp = Some(whole);
+        self.w = None;
+        self.rename_into_place()
+    }
+
+    /// Flushes, syncs and renames the file into place.
+    pub fn finish(mut self) -> Result<()> {
+        let err = |source| CliError::Write {
+            path: self.path.clone(),
+            source,
+        };
+        let Some(w) = self.w.take() else {
+            return Ok(());
+        };
+        let f = w.into_inner().map_err(|e| err(e.into_error()))?;
+        f.sync_all().map_err(err)?;
+        drop(f);
+        self.rename_into_place()
+    }
+
+    fn rename_into_place(mut self) -> Result<()> {
+        let err = |source| CliError::Write {
+            path: self.path.clone(),
+            source,
+        };
+        let tmp = self.tmp.take();
+        let result = crate::interrupt::critical(|| match &tmp {
+            Some(t) => std::fs::rename(t.path(), &self.path),
+            None => Ok(()),
+        });
+        match result {
+            Ok(()) => {
+                drop(tmp);
+                drop(self.created.take());
+                sync_dir(parent_of(&self.path));
+                Ok(())
+            }
+            Err(e) => {
+                if let Some(t) = tmp {
+                    t.remove();
+                }
+                Err(err(e))
+            }
+        }
+    }
+}
+
+impl Write for StreamFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.w.as_mut() {
+            Some(w) => w.write(buf),
+            None => Ok(buf.len()),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self.w.as_mut() {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for StreamFile {
+    fn drop(&mut self) {
+        self.w.take();
+        if let Some(t) = self.tmp.take() {
+            t.remove();
+        }
+        if let Some(d) = self.created.take() {
+            d.remove();
+        }
+    }
+}
+
 /// Replaces the directory `dir` by `staging` in one step; afterwards `staging`
 /// holds the old directory (if there was one). Returns whether an old one existed.
 fn swap_in(staging: &Path, dir: &Path) -> std::io::Result<bool> {
@@ -347,16 +524,34 @@ fn swap_in(staging: &Path, dir: &Path) -> std::io::Result<bool> {
 /// replaces `DIR` whole (see the module documentation). An existing `DIR` may hold
 /// only files of the same names (an earlier run's result).
 pub fn write_all(files: &[(PathBuf, Vec<u8>)]) -> Result<()> {
-    crate::interrupt::critical(|| publish_dir(files))
+    write_all_with(files, Vec::new())
 }
 
-fn publish_dir(files: &[(PathBuf, Vec<u8>)]) -> Result<()> {
-    let Some((first, _)) = files.first() else {
+/// Writes one file of a directory result: its content, given to a writer
+/// (buffered, on the new file) so that it need not be built in memory first.
+pub type Writer<'a> = Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> + 'a>;
+
+/// [`write_all`] with some of the files written by [`Writer`]s (large CSVs,
+/// straight from the histories), published in the same directory swap.
+pub fn write_all_with(
+    files: &[(PathBuf, Vec<u8>)],
+    streams: Vec<(PathBuf, Writer<'_>)>,
+) -> Result<()> {
+    crate::interrupt::critical(|| publish_dir(files, streams))
+}
+
+fn publish_dir(files: &[(PathBuf, Vec<u8>)], streams: Vec<(PathBuf, Writer<'_>)>) -> Result<()> {
+    let paths: Vec<&PathBuf> = files
+        .iter()
+        .map(|f| &f.0)
+        .chain(streams.iter().map(|s| &s.0))
+        .collect();
+    let Some(first) = paths.first() else {
         return Ok(());
     };
     let dir = parent_of(first).to_path_buf();
-    let mut names = Vec::with_capacity(files.len());
-    for (p, _) in files {
+    let mut names = Vec::with_capacity(paths.len());
+    for p in &paths {
         match p.file_name() {
             Some(n) if parent_of(p) == dir => names.push(n.to_os_string()),
             _ => {
@@ -405,6 +600,9 @@ fn publish_dir(files: &[(PathBuf, Vec<u8>)]) -> Result<()> {
         std::fs::create_dir(staging.path()).map_err(werr(staging.path()))?;
         for ((p, bytes), n) in files.iter().zip(&names) {
             write_new(&staging.path().join(n), bytes).map_err(werr(p))?;
+        }
+        for ((p, writer), n) in streams.into_iter().zip(&names[files.len()..]) {
+            write_new_with(&staging.path().join(n), writer).map_err(werr(&p))?;
         }
         sync_dir(staging.path());
         swap_in(staging.path(), &dir).map_err(werr(&dir))

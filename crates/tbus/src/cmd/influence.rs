@@ -135,7 +135,11 @@ fn quantities(
 /// Runs the six multibody variants and ranks the classes.
 pub fn compute(sc: &Scenario, c: &Common) -> Result<Influence> {
     // The variants run side by side, one per worker thread.
-    crate::checks::memory(sc, rayon::current_num_threads())?;
+    crate::checks::memory(
+        sc,
+        crate::checks::RUN_BYTES_PER_SAMPLE * rayon::current_num_threads() as f64,
+        "the influence runs",
+    )?;
     let data = models::vehicle(c)?;
     let params = models::derive_params(&data)?;
     let events = axle_events(&sc.passage(params.tyres())?, sc.t_end);

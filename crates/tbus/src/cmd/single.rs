@@ -19,7 +19,15 @@ pub fn linear(sc: &Scenario, c: &Common, a: &LinearArgs) -> Result<String> {
         let names = crate::cmd::outputs::refs(&a.outputs.outputs);
         models::linear_channels(&model, &layout, sc, &names)?
     };
-    crate::output::write_atomic(&a.out, h.to_csv().as_bytes())?;
+    // Written row by row from the history, never built as text.
+    let mut file = crate::output::StreamFile::create(&a.out)?;
+    let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
+    h.write_csv(&names, &mut file)
+        .map_err(|source| CliError::Write {
+            path: a.out.clone(),
+            source,
+        })?;
+    file.finish()?;
     Ok(format!(
         "linear 7-DOF model ({}): {} samples over {} s at {} km/h on {}: wrote {}",
         a.params
@@ -46,7 +54,7 @@ pub fn mbs(sc: &Scenario, c: &Common, a: &MbsArgs) -> Result<String> {
         });
     }
     let mut facts = String::new();
-    let (h, what) = match &a.model {
+    let (rows, last, what) = match &a.model {
         Some(p) => {
             let (h, run) = models::mbs_file_run(p, sc, a.equilibrium)?;
             let s = &run.stats;
@@ -76,31 +84,28 @@ pub fn mbs(sc: &Scenario, c: &Common, a: &MbsArgs) -> Result<String> {
             if let Some(r) = run.equilibrium_residual {
                 facts += &format!("\n  started from static equilibrium (residual {r:.2e} N)");
             }
-            (h, p.display().to_string())
+            crate::output::write_atomic(&a.out, h.to_csv().as_bytes())?;
+            let last = h.t.last().copied().unwrap_or(0.0);
+            (h.len(), last, p.display().to_string())
         }
         None => {
             let data = models::vehicle(c)?;
             let v = models::variant(a.variant);
             let tb = models::trolleybus_model(&data, v)?;
             models::check_road(&data, sc, &tb.road_tyres())?;
-            crate::checks::memory(sc, 1)?;
-            let h = if a.outputs.outputs.is_empty() {
-                models::trolleybus_history(&tb, sc)?
-            } else {
-                models::trolleybus_channels(
-                    &tb,
-                    sc,
-                    &crate::cmd::outputs::refs(&a.outputs.outputs),
-                )?
-            };
-            (h, format!("29-body trolleybus, {v:?}"))
+            crate::checks::memory(
+                sc,
+                crate::checks::STREAM_BYTES_PER_SAMPLE,
+                "the 29-body run",
+            )?;
+            // Written as it is computed: memory does not grow with --t-end.
+            let names = crate::cmd::outputs::refs(&a.outputs.outputs);
+            let (rows, last) = models::stream_trolleybus_csv(&tb, sc, &names, &a.out)?;
+            (rows, last, format!("29-body trolleybus, {v:?}"))
         }
     };
-    crate::output::write_atomic(&a.out, h.to_csv().as_bytes())?;
     Ok(format!(
-        "multibody model ({what}): {} samples over {} s at {} km/h on {}: wrote {}{facts}",
-        h.len(),
-        h.t.last().copied().unwrap_or(0.0),
+        "multibody model ({what}): {rows} samples over {last} s at {} km/h on {}: wrote {}{facts}",
         sc.speed_kmh,
         sc.track_source,
         a.out.display()

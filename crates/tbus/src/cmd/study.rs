@@ -148,7 +148,7 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     };
     let (lin_names, non_names) = (with(&lin_out), with(&non_out));
     models::check_road(&data, sc, &tb.road_tyres())?;
-    crate::checks::memory(sc, 1)?;
+    crate::checks::memory(sc, crate::checks::STUDY_BYTES_PER_SAMPLE, "the study")?;
     pb.inc(1);
     let ((lin_res, t_lin), (non_res, t_non, modes_res)) = rayon::join(
         || {
@@ -234,15 +234,21 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     })
 }
 
-/// The paper's columns followed by `outputs` (`all`: every non-paper column).
-fn paper_and(h: &History, outputs: &[String]) -> History {
+/// The names of the paper's columns followed by `outputs` (`all`: every
+/// non-paper column of `h`).
+fn paper_and<'a>(h: &'a History, outputs: &'a [String]) -> Vec<&'a str> {
     let mut names: Vec<&str> = crate::history::STUDY_COLUMNS.to_vec();
     if outputs.iter().any(|n| n == "all") {
         names.extend(h.names.iter().map(String::as_str).filter(|n| !names_has(n)));
     } else {
         names.extend(outputs.iter().map(String::as_str));
     }
-    h.select(&names)
+    names
+}
+
+/// The CSV of the columns `names` of `h`, written straight from the history.
+fn csv<'a>(h: &'a History, names: Vec<&'a str>) -> crate::output::Writer<'a> {
+    Box::new(move |w| h.write_csv(&names, w))
 }
 
 fn names_has(n: &str) -> bool {
@@ -254,24 +260,22 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
     let k = compute(sc, c, &a.outputs.outputs)?;
     let r = k.report;
     let ride: Vec<&str> = k.ride.iter().map(String::as_str).collect();
-    let (lin, non) = (
+    let (lin_cols, non_cols) = (
         paper_and(&k.lin, &k.lin_outputs),
         paper_and(&k.non, &k.non_outputs),
     );
     let dir = &a.out;
-    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
-        (dir.join("linear.csv"), lin.to_csv().into_bytes()),
-        (dir.join("nonlinear.csv"), non.to_csv().into_bytes()),
-        (
-            dir.join("linear_ride.csv"),
-            k.lin.select(&ride).to_csv().into_bytes(),
-        ),
-        (
-            dir.join("nonlinear_ride.csv"),
-            k.non.select(&ride).to_csv().into_bytes(),
-        ),
+    // The CSVs are written row by row from the histories, never built as text.
+    let (lin, non) = (&k.lin, &k.non);
+    let streams: Vec<(PathBuf, crate::output::Writer<'_>)> = vec![
+        (dir.join("linear.csv"), csv(lin, lin_cols.clone())),
+        (dir.join("nonlinear.csv"), csv(non, non_cols.clone())),
+        (dir.join("linear_ride.csv"), csv(lin, ride.clone())),
+        (dir.join("nonlinear_ride.csv"), csv(non, ride.clone())),
     ];
-    for (name, svg) in figures(&lin, &non, &r.scenario.events) {
+    let n_streams = streams.len();
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    for (name, svg) in figures(lin, non, &r.scenario.events) {
         files.push((dir.join(name), svg.into_bytes()));
     }
     let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
@@ -281,7 +285,7 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
     let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
     files.push((dir.join("report.json"), json.into_bytes()));
     files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
-    crate::output::write_all(&files)?;
+    crate::output::write_all_with(&files, streams)?;
 
     let mut s = format!(
         "study: ŠKODA 21 Tr, {} at {} km/h, {} s at {} Hz (linear {:.3} s, nonlinear {:.3} s)\n",
@@ -313,6 +317,10 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
             k.statement
         );
     }
-    s += &format!("wrote {} files to {}", files.len(), dir.display());
+    s += &format!(
+        "wrote {} files to {}",
+        files.len() + n_streams,
+        dir.display()
+    );
     Ok(s)
 }

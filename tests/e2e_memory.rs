@@ -1,0 +1,72 @@
+//! Peak memory of `tbus mbs` does not grow with the length of the run: the 29-body
+//! run streams its rows to the CSV file as it computes them (issue #11).
+//!
+//! Measured from outside: the child's `VmHWM` (peak resident set) from
+//! `/proc/PID/status`, polled until it exits. Linux only (elsewhere the test
+//! says so and passes without a measurement).
+
+mod common;
+
+use std::path::Path;
+use std::time::Duration;
+
+/// Runs `tbus args` in `dir` and returns the last `VmHWM` read (bytes) and the
+/// exit status.
+fn peak_rss(args: &[&str], dir: &Path) -> (Option<u64>, std::process::ExitStatus) {
+    let mut child = common::bin()
+        .args(args)
+        .current_dir(dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn tbus");
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = None;
+    loop {
+        // VmHWM is monotonic; the last value read before the exit is the peak
+        // up to the last 10 ms.
+        if let Ok(text) = std::fs::read_to_string(&status_file)
+            && let Some(kb) = text
+                .lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse::<u64>().ok())
+        {
+            peak = Some(kb * 1024);
+        }
+        if let Some(status) = child.try_wait().expect("wait") {
+            return (peak, status);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn a_29_body_run_six_times_longer_needs_no_more_memory() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("SKIPPED: no /proc on this system, peak memory not measured");
+        return;
+    }
+    let dir = common::fresh_dir("memory", "mbs");
+    let (short, s1) = peak_rss(&["mbs", "--t-end", "4", "--out", "short.csv"], &dir);
+    let (long, s2) = peak_rss(&["mbs", "--t-end", "24", "--out", "long.csv"], &dir);
+    assert!(s1.success() && s2.success());
+    let (short, long) = (short.expect("VmHWM"), long.expect("VmHWM"));
+    // 20 000 more samples. Holding the run in memory cost 4.2 kB per sample
+    // (84 MB here); streaming costs the output times, 8 bytes per sample
+    // (0.16 MB). 10 MB separates the two with room for allocator noise.
+    let growth = long.saturating_sub(short);
+    assert!(
+        growth < 10_000_000,
+        "peak memory grew by {:.1} MB from 4 s to 24 s ({:.1} → {:.1} MB)",
+        growth as f64 / 1e6,
+        short as f64 / 1e6,
+        long as f64 / 1e6
+    );
+    // The long file is whole: a header and 24 001 rows.
+    let text = std::fs::read_to_string(dir.join("long.csv")).expect("long.csv");
+    let rows = text.lines().filter(|l| !l.starts_with('#')).count();
+    assert_eq!(rows, 1 + 24_001);
+    let z = common::column(&text, "z");
+    assert_eq!(z.len(), 24_001);
+}
