@@ -412,6 +412,37 @@ pub struct FileRun {
 /// From the file's state or, with `equilibrium`, from its static equilibrium at
 /// rest.
 pub fn mbs_file_run(path: &Path, sc: &Scenario, equilibrium: bool) -> Result<(History, FileRun)> {
+    let mut h = History::new(&[]);
+    let run = mbs_file_rows(path, sc, equilibrium, |r| {
+        match r {
+            FileRow::Header(names) => {
+                let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+                h = History::new(&refs);
+            }
+            FileRow::Values(t, row) => h.push(t, row),
+        }
+        Ok(())
+    })?;
+    Ok((h, run))
+}
+
+/// What [`mbs_file_rows`] hands over: the column names first, then the rows.
+pub enum FileRow<'a> {
+    /// The column names (before the integration starts).
+    Header(&'a [String]),
+    /// One output time and its values.
+    Values(f64, &'a [f64]),
+}
+
+/// [`mbs_file_run`] without storing the run: `sink` gets the column names
+/// before the integration starts, then each output time's values as soon as
+/// the integrator has passed it (memory does not grow with the run).
+pub fn mbs_file_rows(
+    path: &Path,
+    sc: &Scenario,
+    equilibrium: bool,
+    mut sink: impl FnMut(FileRow<'_>) -> Result<()>,
+) -> Result<FileRun> {
     let ctx = path.display().to_string();
     let text = crate::output::read_text(path)?;
     let is_json = path
@@ -488,19 +519,6 @@ pub fn mbs_file_run(path: &Path, sc: &Scenario, equilibrium: bool) -> Result<(Hi
     } else {
         mbs::System::new(model.clone(), sc.passage(road_tyres)?).map_err(CliError::model(&ctx))?
     };
-    let (run, equilibrium_residual) = if equilibrium {
-        let (eq, run) =
-            sys.simulate_from_equilibrium(&[], &times, &opts)
-                .map_err(CliError::model(format!(
-                    "{ctx}: equilibrium and simulation"
-                )))?;
-        (run, Some(eq.residual))
-    } else {
-        let run = sys
-            .simulate(0.0, &y0, &times, &opts)
-            .map_err(CliError::model(format!("{ctx}: simulation")))?;
-        (run, None)
-    };
     let mut names: Vec<String> = model
         .coordinate_names()
         .iter()
@@ -513,20 +531,48 @@ pub fn mbs_file_run(path: &Path, sc: &Scenario, equilibrium: bool) -> Result<(Hi
     for t in model.tyre_names() {
         names.push(format!("{t}.contact"));
     }
-    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut h = History::new(&refs);
+    sink(FileRow::Header(&names))?;
+    let (y_start, equilibrium_residual) = if equilibrium {
+        let q0 = model.q0().to_vec();
+        let eq = mbs::static_equilibrium(&mut sys, &q0, &mbs::EquilibriumOptions::default())
+            .map_err(CliError::model(format!(
+                "{ctx}: equilibrium and simulation"
+            )))?;
+        (eq.state(), Some(eq.residual))
+    } else {
+        (y0.clone(), None)
+    };
     let nq = model.dof();
     let mut row = Vec::with_capacity(names.len());
-    for (k, t) in run.t.iter().enumerate() {
+    let mut refused: Option<CliError> = None;
+    let run = sys.simulate_into(0.0, &y_start, &times, &opts, |_, s| {
         row.clear();
-        row.extend_from_slice(&run.y[k][..nq]);
-        for ch in &run.outputs[k] {
+        row.extend_from_slice(&s.y[..nq]);
+        for ch in s.outputs {
             row.push(ch.deflection);
             row.push(ch.force);
         }
-        row.extend(run.contact[k].iter().map(|&c| if c { 1.0 } else { 0.0 }));
-        h.push(*t, &row);
-    }
+        row.extend(s.contact.iter().map(|&c| if c { 1.0 } else { 0.0 }));
+        sink(FileRow::Values(s.t, &row)).map_err(|e| {
+            refused = Some(e);
+            // Stands in for the sink's own error, which is returned instead.
+            mbs::MbsError::Invalid {
+                path: "output".into(),
+                message: "refused a row".into(),
+            }
+        })
+    });
+    let run = match (run, refused) {
+        (_, Some(e)) => return Err(e),
+        (r, None) => r.map_err(CliError::model(format!(
+            "{ctx}: {}",
+            if equilibrium {
+                "equilibrium and simulation"
+            } else {
+                "simulation"
+            }
+        )))?,
+    };
     crate::provenance::record_run(&ctx, &opts, &run.stats);
     let tyre_names = model.tyre_names();
     let events = run
@@ -542,14 +588,11 @@ pub fn mbs_file_run(path: &Path, sc: &Scenario, equilibrium: bool) -> Result<(Hi
             )
         })
         .collect();
-    Ok((
-        h,
-        FileRun {
-            stats: run.stats,
-            events,
-            equilibrium_residual,
-        },
-    ))
+    Ok(FileRun {
+        stats: run.stats,
+        events,
+        equilibrium_residual,
+    })
 }
 
 #[cfg(test)]

@@ -56,7 +56,23 @@ pub fn mbs(sc: &Scenario, c: &Common, a: &MbsArgs) -> Result<String> {
     let mut facts = String::new();
     let (rows, last, what) = match &a.model {
         Some(p) => {
-            let (h, run) = models::mbs_file_run(p, sc, a.equilibrium)?;
+            // Written as it is computed: memory does not grow with --t-end.
+            let mut file = crate::output::StreamFile::create(&a.out)?;
+            let (mut rows, mut last) = (0usize, 0.0);
+            let mut line = String::new();
+            let run = models::mbs_file_rows(p, sc, a.equilibrium, |r| match r {
+                models::FileRow::Header(names) => {
+                    file.append(crate::history::csv_header(names).as_bytes())
+                }
+                models::FileRow::Values(t, row) => {
+                    line.clear();
+                    crate::history::push_csv_row(&mut line, t, row);
+                    rows += 1;
+                    last = t;
+                    file.append(line.as_bytes())
+                }
+            })?;
+            file.finish_with_head(&crate::provenance::csv_comment())?;
             let s = &run.stats;
             let lift = run.events.iter().filter(|e| e.2 < 0).count();
             facts = format!(
@@ -84,9 +100,7 @@ pub fn mbs(sc: &Scenario, c: &Common, a: &MbsArgs) -> Result<String> {
             if let Some(r) = run.equilibrium_residual {
                 facts += &format!("\n  started from static equilibrium (residual {r:.2e} N)");
             }
-            crate::output::write_atomic(&a.out, h.to_csv().as_bytes())?;
-            let last = h.t.last().copied().unwrap_or(0.0);
-            (h.len(), last, p.display().to_string())
+            (rows, last, p.display().to_string())
         }
         None => {
             let data = models::vehicle(c)?;
