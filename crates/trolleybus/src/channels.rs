@@ -908,11 +908,12 @@ impl Trolleybus {
         let rx = model.coordinate_index("car_body", 3).unwrap_or(0);
         let ry = model.coordinate_index("car_body", 4).unwrap_or(0);
 
-        let mut sys = System::new(model.clone(), passage.clone()).map_err(TrolleybusError::from)?;
+        let mut sys = System::shared(model.clone(), Box::new(passage.clone()))
+            .map_err(TrolleybusError::from)?;
         let y0 = self.equilibrium_state();
         let paper0 = self.paper_outputs(&mut sys, &y0)?;
         // Air-spring deflections at static equilibrium, for the travel.
-        let eq_out = System::flat(model.clone())
+        let eq_out = System::flat_shared(model.clone())
             .evaluate(0.0, &y0)
             .map_err(TrolleybusError::from)?
             .to_vec();

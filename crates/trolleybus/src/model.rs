@@ -258,7 +258,8 @@ struct Reduced {
 #[derive(Debug, Clone)]
 pub struct Trolleybus {
     variant: Variant,
-    pub(crate) model: Model,
+    /// Shared by every run's `System` (never copied per run).
+    pub(crate) model: std::sync::Arc<Model>,
     pub(crate) topology: Topology,
     pub(crate) equilibrium: Equilibrium,
     /// Sprung CoG (vehicle frame) where z is measured.
@@ -700,7 +701,7 @@ impl Trolleybus {
         };
         Ok(Trolleybus {
             variant,
-            model,
+            model: std::sync::Arc::new(model),
             topology: topo.clone(),
             equilibrium,
             sprung_cog,
@@ -759,7 +760,7 @@ impl Trolleybus {
     /// front axle (m) and lateral position (m, + left), in the workspace order.
     #[must_use]
     pub fn road_tyres(&self) -> Vec<road::Tyre> {
-        let mut sys = System::flat(self.model.clone());
+        let mut sys = System::flat_shared(self.model.clone());
         let y = self.equilibrium_state();
         let pos: Vec<[f64; 3]> = self
             .tyre_names
@@ -897,8 +898,8 @@ impl Trolleybus {
         opts: &Options,
         sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
     ) -> Result<RunSummary, E> {
-        let mut sys =
-            System::new(self.model.clone(), passage.clone()).map_err(|e| E::from(e.into()))?;
+        let mut sys = System::shared(self.model.clone(), Box::new(passage.clone()))
+            .map_err(|e| E::from(e.into()))?;
         let n = self.model.dof();
         let y0 = self.equilibrium_state();
         let paper0 = self.paper_outputs(&mut sys, &y0)?;
@@ -1047,7 +1048,7 @@ impl Trolleybus {
     /// The linearisation about static equilibrium without the free wheel
     /// spins, and the positions of the car body's z, θ, φ in it.
     fn reduced_linearization(&self) -> Result<Reduced, TrolleybusError> {
-        let mut sys = System::flat(self.model.clone());
+        let mut sys = System::flat_shared(self.model.clone());
         let lin = mbs::linearize(&mut sys, &self.equilibrium.q)?;
         // Remove the free spins (zero stiffness, no coupling of interest).
         let keep: Vec<usize> = (0..lin.m.nrows())

@@ -142,6 +142,15 @@ impl System {
         }
     }
 
+    /// [`System::flat`] with a shared model (no copy of it).
+    pub fn flat_shared(model: Arc<Model>) -> System {
+        // FlatRoad accepts every tyre name, so this cannot fail.
+        match System::shared(model, Box::new(FlatRoad)) {
+            Ok(s) => s,
+            Err(_) => unreachable!("FlatRoad knows every tyre"),
+        }
+    }
+
     /// The shared model.
     pub fn shared_model(&self) -> &Arc<Model> {
         &self.model
