@@ -816,7 +816,7 @@ impl Trolleybus {
         names: &[&str],
     ) -> Result<Histories, TrolleybusError> {
         let (cols, units) = self.channel_columns(names)?;
-        crate::model::collect_rows(cols, units, times.len(), |sink| {
+        crate::run::collect_rows(cols, units, times.len(), |sink| {
             self.simulate_channel_rows(passage, times, opts, names, sink)
         })
     }
@@ -967,7 +967,7 @@ impl Trolleybus {
             }
             Ok(())
         };
-        crate::model::stream_rows(self, &mut sys, &y0, times, opts, row, sink)
+        crate::run::stream_rows(self, &mut sys, &y0, times, opts, row, sink)
     }
 }
 

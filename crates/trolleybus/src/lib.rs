@@ -43,6 +43,7 @@ pub mod elements;
 mod error;
 pub mod lumping;
 pub mod model;
+pub mod run;
 pub mod seven;
 pub mod svg;
 pub mod table;
