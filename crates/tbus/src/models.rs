@@ -331,25 +331,36 @@ pub fn trolleybus_history_as(
     let passage = sc.passage(tb.road_tyres())?;
     let times = sc.times();
     let opts = sc.integrator.for_vehicle();
-    let h = tb
-        .simulate_with(&passage, &times, &opts)
+    let (all, _) = tb.history_columns();
+    let width = STUDY_COLUMNS.len();
+    // The paper's columns come first (trolleybus::PAPER_OUTPUTS); only they are kept.
+    if all
+        .get(..width)
+        .is_none_or(|c| c.iter().zip(STUDY_COLUMNS).any(|(a, b)| a != b))
+    {
+        return Err(CliError::Model {
+            context: "29-body simulation".into(),
+            reason: format!("the model's first columns are not {STUDY_COLUMNS:?}"),
+        });
+    }
+    let mut out = History::new(&STUDY_COLUMNS);
+    out.t.reserve(times.len());
+    out.columns.iter_mut().for_each(|c| c.reserve(times.len()));
+    let summary = tb
+        .simulate_rows(&passage, &times, &opts, |t, row| {
+            out.push(t, &row[..width]);
+            Ok::<(), trolleybus::TrolleybusError>(())
+        })
         .map_err(CliError::model(format!(
             "29-body simulation ({})",
             variant.name()
         )))?;
     if record {
-        crate::provenance::record_run(&format!("29-body {}", variant.name()), &opts, &h.stats);
-    }
-    let mut out = History::new(&STUDY_COLUMNS);
-    out.t = h.t.clone();
-    for (j, c) in STUDY_COLUMNS.iter().enumerate() {
-        out.columns[j] = h
-            .column(c)
-            .ok_or_else(|| CliError::Model {
-                context: "29-body simulation".into(),
-                reason: format!("no output `{c}`"),
-            })?
-            .to_vec();
+        crate::provenance::record_run(
+            &format!("29-body {}", variant.name()),
+            &opts,
+            &summary.stats,
+        );
     }
     Ok(out)
 }
