@@ -1,5 +1,5 @@
-//! Peak memory of `tbus mbs` does not grow with the length of the run: the 29-body
-//! run streams its rows to the CSV file as it computes them (issue #11).
+//! Peak memory of `tbus mbs` and `tbus linear` does not grow with the length of the
+//! run: both stream their rows to the CSV file as they compute them (issue #11).
 //!
 //! Measured from outside: the child's `VmHWM` (peak resident set) from
 //! `/proc/PID/status`, polled until it exits. Linux only (elsewhere the test
@@ -69,4 +69,30 @@ fn a_29_body_run_six_times_longer_needs_no_more_memory() {
     assert_eq!(rows, 1 + 24_001);
     let z = common::column(&text, "z");
     assert_eq!(z.len(), 24_001);
+}
+
+#[test]
+fn a_linear_run_ten_times_longer_needs_no_more_memory() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("SKIPPED: no /proc on this system, peak memory not measured");
+        return;
+    }
+    let dir = common::fresh_dir("memory", "linear");
+    let (short, s1) = peak_rss(&["linear", "--t-end", "20", "--out", "short.csv"], &dir);
+    let (long, s2) = peak_rss(&["linear", "--t-end", "200", "--out", "long.csv"], &dir);
+    assert!(s1.success() && s2.success());
+    let (short, long) = (short.expect("VmHWM"), long.expect("VmHWM"));
+    // 180 000 more samples. Collecting the response, its history and its text cost
+    // 0.5 kB per sample (90 MB here); streaming in blocks costs the output times
+    // (8 bytes per sample, 1.4 MB). 10 MB separates the two.
+    let growth = long.saturating_sub(short);
+    assert!(
+        growth < 10_000_000,
+        "peak memory grew by {:.1} MB from 20 s to 200 s ({:.1} → {:.1} MB)",
+        growth as f64 / 1e6,
+        short as f64 / 1e6,
+        long as f64 / 1e6
+    );
+    let text = std::fs::read_to_string(dir.join("long.csv")).expect("long.csv");
+    assert_eq!(common::column(&text, "z").len(), 200_001);
 }

@@ -65,6 +65,7 @@ use crate::hermite;
 use crate::quadrature;
 use num_complex::Complex64 as C;
 use road::Passage;
+use std::ops::ControlFlow;
 
 /// Modal channels of the response: everything (19) needs, ready for the time loop.
 #[derive(Debug, Clone, PartialEq)]
@@ -828,6 +829,94 @@ pub fn response_into_route(
     route: Route,
     out: &mut Response,
 ) -> Result<(), Linear7Error> {
+    checked_run(kernel, passage, times, derivatives, route, out, None)
+}
+
+/// As [`response`], handed over in blocks of at most `chunk` samples instead of
+/// collected: `sink(first, block)` gets the index of the block's first sample in
+/// `times` and a [`Response`] holding only that block (`t`, `q`, and with
+/// `derivatives` `qd`, `qdd`; `excitation` indices count from the start of
+/// `times`), whose buffers are reused for the next block. Memory is bounded by
+/// the block, not by `times`; the values are those [`response`] computes, bit
+/// for bit (the modal states are carried across blocks exactly as across
+/// samples). `ControlFlow::Break` from the sink stops the run.
+///
+/// # Errors
+/// As [`response`].
+pub fn response_blocks(
+    kernel: &Kernel,
+    passage: &Passage,
+    times: &[f64],
+    derivatives: bool,
+    chunk: usize,
+    sink: &mut dyn FnMut(usize, &Response) -> ControlFlow<()>,
+) -> Result<(), Linear7Error> {
+    let mut out = Response::default();
+    let mut flush = Flush {
+        chunk: chunk.max(1),
+        start: 0,
+        times,
+        sink,
+        stopped: false,
+    };
+    checked_run(
+        kernel,
+        passage,
+        times,
+        derivatives,
+        Route::Auto,
+        &mut out,
+        Some(&mut flush),
+    )
+}
+
+/// Streaming state of [`response_blocks`].
+struct Flush<'a, 'b> {
+    chunk: usize,
+    /// Index of the first sample not yet handed over.
+    start: usize,
+    times: &'a [f64],
+    sink: &'b mut dyn FnMut(usize, &Response) -> ControlFlow<()>,
+    stopped: bool,
+}
+
+impl Flush<'_, '_> {
+    /// Samples that still fit in the current block.
+    fn room(&self, resp: &Response) -> usize {
+        self.chunk.saturating_sub(resp.q.len()).max(1)
+    }
+
+    /// Hands the block over once it is full (or, with `all`, whatever it holds),
+    /// then empties it. Returns whether the sink asked to stop.
+    fn maybe(&mut self, resp: &mut Response, all: bool) -> bool {
+        let len = resp.q.len();
+        if len == 0 || (!all && len < self.chunk) {
+            return self.stopped;
+        }
+        resp.t.clear();
+        resp.t
+            .extend_from_slice(&self.times[self.start..self.start + len]);
+        if (self.sink)(self.start, resp).is_break() {
+            self.stopped = true;
+        }
+        self.start += len;
+        for v in [&mut resp.q, &mut resp.qd, &mut resp.qdd] {
+            v.clear();
+        }
+        resp.excitation.iter_mut().for_each(Vec::clear);
+        self.stopped
+    }
+}
+
+fn checked_run(
+    kernel: &Kernel,
+    passage: &Passage,
+    times: &[f64],
+    derivatives: bool,
+    route: Route,
+    out: &mut Response,
+    flush: Option<&mut Flush<'_, '_>>,
+) -> Result<(), Linear7Error> {
     let nw = kernel.beta.len();
     if passage.tyres().len() != nw {
         return Err(Linear7Error::TyreCount {
@@ -863,12 +952,12 @@ pub fn response_into_route(
     }
     // Exactly 7 channels when every mode is underdamped; 7..14 otherwise.
     match kernel.lambda.len() {
-        0..=7 => run::<7>(kernel, passage, times, derivatives, route, out),
-        8 => run::<8>(kernel, passage, times, derivatives, route, out),
-        9 | 10 => run::<10>(kernel, passage, times, derivatives, route, out),
-        11 | 12 => run::<12>(kernel, passage, times, derivatives, route, out),
-        13 | 14 => run::<14>(kernel, passage, times, derivatives, route, out),
-        _ => run::<16>(kernel, passage, times, derivatives, route, out),
+        0..=7 => run::<7>(kernel, passage, times, derivatives, route, out, flush),
+        8 => run::<8>(kernel, passage, times, derivatives, route, out, flush),
+        9 | 10 => run::<10>(kernel, passage, times, derivatives, route, out, flush),
+        11 | 12 => run::<12>(kernel, passage, times, derivatives, route, out, flush),
+        13 | 14 => run::<14>(kernel, passage, times, derivatives, route, out, flush),
+        _ => run::<16>(kernel, passage, times, derivatives, route, out, flush),
     }
     Ok(())
 }
@@ -970,6 +1059,7 @@ fn run<const P: usize>(
     derivatives: bool,
     route: Route,
     resp: &mut Response,
+    mut flush: Option<&mut Flush<'_, '_>>,
 ) {
     let nw = kernel.beta.len();
     let nc = kernel.lambda.len();
@@ -1039,14 +1129,21 @@ fn run<const P: usize>(
     work.hmax.clone_from(&work.hscale);
     let ns = times.len();
     resp.t.clear();
-    resp.t.extend_from_slice(times);
+    // Streaming: the block's times are filled in when it is handed over.
+    let held = match &flush {
+        Some(f) => f.chunk.min(ns),
+        None => {
+            resp.t.extend_from_slice(times);
+            ns
+        }
+    };
     for v in [&mut resp.q, &mut resp.qd, &mut resp.qdd] {
         v.clear();
     }
-    resp.q.reserve(ns);
+    resp.q.reserve(held);
     if derivatives {
-        resp.qd.reserve(ns);
-        resp.qdd.reserve(ns);
+        resp.qd.reserve(held);
+        resp.qdd.reserve(held);
     }
     resp.excitation.resize_with(nw, Vec::new);
     resp.excitation.truncate(nw);
@@ -1072,9 +1169,13 @@ fn run<const P: usize>(
             .filter_map(|g| pcs[g].get(cursor[g]).map(|p| p.0))
             .fold(f64::INFINITY, f64::min);
         let end = n + times[n..].partition_point(|&t| t < next);
-        if end > n {
+        let mut a = n;
+        while a < end {
+            // Streaming: no more than fits in the current block at a time (the
+            // states carry over exactly, so the split changes no value).
+            let b = flush.as_ref().map_or(end, |f| end.min(a + f.room(resp)));
             free_run(
-                &times[n..end],
+                &times[a..b],
                 &mut t_prev,
                 &mut er,
                 &mut ei,
@@ -1084,6 +1185,12 @@ fn run<const P: usize>(
                 derivatives,
                 &mut blocks,
             );
+            a = b;
+            if let Some(f) = flush.as_deref_mut()
+                && f.maybe(resp, false)
+            {
+                return;
+            }
         }
         if end == ns {
             break;
@@ -1182,9 +1289,17 @@ fn run<const P: usize>(
         }
         t_prev = t;
         n += 1;
+        if let Some(f) = flush.as_deref_mut()
+            && f.maybe(resp, false)
+        {
+            return;
+        }
     }
     resp.unconverged = work.unconverged;
     resp.road_evaluations = work.evals;
+    if let Some(f) = flush {
+        f.maybe(resp, true);
+    }
 }
 
 /// Road evaluations of [`height_scale`]: 17 per quadrature piece, 65 per group with

@@ -235,6 +235,24 @@ impl Model {
     }
 
     /// As [`Self::response`] (`derivatives` true) or [`Self::displacements`] (false),
+    /// handed to `sink` in blocks of at most `chunk` samples instead of collected,
+    /// so that memory does not grow with the number of times
+    /// ([`convolution::response_blocks`]: same values, bit for bit).
+    ///
+    /// # Errors
+    /// As [`Self::response`].
+    pub fn response_blocks(
+        &self,
+        passage: &Passage,
+        times: &[f64],
+        derivatives: bool,
+        chunk: usize,
+        sink: &mut dyn FnMut(usize, &Response) -> std::ops::ControlFlow<()>,
+    ) -> Result<(), Linear7Error> {
+        convolution::response_blocks(&self.kernel, passage, times, derivatives, chunk, sink)
+    }
+
+    /// As [`Self::response`] (`derivatives` true) or [`Self::displacements`] (false),
     /// written into `out`, whose buffers are reused: a sweep or an optimisation loop
     /// that keeps one [`Response`] allocates nothing once it is large enough.
     /// On error `out` is left unchanged.

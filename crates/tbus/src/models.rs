@@ -118,6 +118,47 @@ pub fn linear_history(model: &linear7::Model, sc: &Scenario) -> Result<History> 
     Ok(h)
 }
 
+/// The linear model's response over the scenario, columns [`STUDY_COLUMNS`],
+/// written to the CSV file `out` in blocks as it is computed (memory independent
+/// of the run's length; the values of [`linear_history`], bit for bit). Returns
+/// the number of rows.
+pub fn stream_linear_csv(
+    model: &linear7::Model,
+    sc: &Scenario,
+    out: &std::path::Path,
+) -> Result<usize> {
+    let passage = sc.passage(model.tyres())?;
+    let times = sc.times();
+    let mut file = crate::output::StreamFile::create(out)?;
+    file.append(crate::provenance::csv_comment().as_bytes())?;
+    file.append(crate::history::csv_header(&STUDY_COLUMNS).as_bytes())?;
+    let mut line = String::new();
+    let mut failed: Option<CliError> = None;
+    let mut rows = 0;
+    // 4096 samples a block: 0.5 MB of state, written in one go.
+    model
+        .response_blocks(&passage, &times, false, 4096, &mut |_, b| {
+            line.clear();
+            for (t, q) in b.t.iter().zip(&b.q) {
+                crate::history::push_csv_row(&mut line, *t, q);
+            }
+            rows += b.q.len();
+            match file.append(line.as_bytes()) {
+                Ok(()) => std::ops::ControlFlow::Continue(()),
+                Err(e) => {
+                    failed = Some(e);
+                    std::ops::ControlFlow::Break(())
+                }
+            }
+        })
+        .map_err(CliError::model("linear 7-DOF response"))?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    file.finish()?;
+    Ok(rows)
+}
+
 /// The channels of `tbus study`'s `linear_ride.csv` and `nonlinear_ride.csv`:
 /// every acceleration (`m/s²`, `rad/s²`) and every tyre's force and contact flag,
 /// in catalogue order (all of them exist in both models).

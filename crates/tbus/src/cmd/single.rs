@@ -11,23 +11,25 @@ pub fn linear(sc: &Scenario, c: &Common, a: &LinearArgs) -> Result<String> {
     let model = models::linear_model(&params)?;
     crate::checks::stable(&models::linear_modes(&model), "linear 7-DOF model")?;
     models::check_road(&models::vehicle(c)?, sc, &model.tyres())?;
-    let h = if a.outputs.outputs.is_empty() {
-        models::linear_history(&model, sc)?
+    let rows = if a.outputs.outputs.is_empty() {
+        // Written block by block as it is computed: memory does not grow with --t-end.
+        models::stream_linear_csv(&model, sc, &a.out)?
     } else {
         let layout = trolleybus::channels::Layout::new(&models::vehicle(c)?)
             .map_err(CliError::model("output channels"))?;
         let names = crate::cmd::outputs::refs(&a.outputs.outputs);
-        models::linear_channels(&model, &layout, sc, &names)?
+        let h = models::linear_channels(&model, &layout, sc, &names)?;
+        // Written row by row from the history, never built as text.
+        let mut file = crate::output::StreamFile::create(&a.out)?;
+        let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
+        h.write_csv(&names, &mut file)
+            .map_err(|source| CliError::Write {
+                path: a.out.clone(),
+                source,
+            })?;
+        file.finish()?;
+        h.len()
     };
-    // Written row by row from the history, never built as text.
-    let mut file = crate::output::StreamFile::create(&a.out)?;
-    let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
-    h.write_csv(&names, &mut file)
-        .map_err(|source| CliError::Write {
-            path: a.out.clone(),
-            source,
-        })?;
-    file.finish()?;
     Ok(format!(
         "linear 7-DOF model ({}): {} samples over {} s at {} km/h on {}: wrote {}",
         a.params
@@ -35,7 +37,7 @@ pub fn linear(sc: &Scenario, c: &Common, a: &LinearArgs) -> Result<String> {
             .map_or("derived from the vehicle data".to_string(), |p| p
                 .display()
                 .to_string()),
-        h.len(),
+        rows,
         sc.t_end,
         sc.speed_kmh,
         sc.track_source,
