@@ -370,6 +370,44 @@ pub struct SweepArgs {
     /// Worker threads (0: one per core; at most 4 per core).
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,
+    /// Run only the K-th of N interleaved slices of the grid, `K/N` with
+    /// 0 ≤ K < N: grid point i belongs to shard i mod N (a Slurm job array's
+    /// `--array=0-(N-1)` with `--shard $SLURM_ARRAY_TASK_ID/N`); join the parts
+    /// with `tbus sweep merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// `merge`: join shard files.
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+}
+
+impl SweepArgs {
+    /// The file this command writes (the merged file for `sweep merge`).
+    pub fn out_file(&self) -> &PathBuf {
+        match &self.action {
+            Some(SweepAction::Merge(m)) => &m.out,
+            None => &self.out,
+        }
+    }
+}
+
+/// Subcommands of `tbus sweep`.
+#[derive(Debug, Clone, Subcommand)]
+pub enum SweepAction {
+    /// Join the shard files of one sweep (`tbus sweep --shard K/N`) into one file in
+    /// grid order; refuses parts of different grids, missing and duplicated points.
+    Merge(MergeArgs),
+}
+
+/// `tbus sweep merge`.
+#[derive(Debug, Clone, Args)]
+pub struct MergeArgs {
+    /// The shard files (any order).
+    #[arg(required = true, value_name = "PARTS")]
+    pub parts: Vec<PathBuf>,
+    /// Output file: the sweep's rows in grid order, as the unsharded sweep writes them.
+    #[arg(long, value_name = "FILE", default_value = "sweep.csv")]
+    pub out: PathBuf,
 }
 
 /// Models of a sweep.

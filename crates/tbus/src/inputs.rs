@@ -73,6 +73,10 @@ pub fn files(cli: &Cli) -> Vec<PathBuf> {
             v.push(a.b.clone());
         }
         Some(Command::Psd(a)) => v.push(a.file.clone()),
+        Some(Command::Sweep(crate::cli::SweepArgs {
+            action: Some(crate::cli::SweepAction::Merge(m)),
+            ..
+        })) => v.extend(m.parts.iter().cloned()),
         _ => {}
     }
     let mut seen = Vec::new();

@@ -85,7 +85,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Linear(a) => Some((&a.out, OutKind::File)),
         Command::Mbs(a) => Some((&a.out, OutKind::File)),
         Command::Excitation(a) => Some((&a.out, OutKind::File)),
-        Command::Sweep(a) => Some((&a.out, OutKind::File)),
+        Command::Sweep(a) => Some((a.out_file(), OutKind::File)),
         Command::Psd(a) => Some((&a.out, OutKind::File)),
         Command::Spectral(a) => Some((&a.out, OutKind::File)),
         Command::Frf(a) => Some((&a.out, OutKind::File)),

@@ -20,7 +20,19 @@
 //! `--resume` then reads `FILE.partial` (or, if there is none, a complete `FILE`) and
 //! skips every point it holds, so an interrupted or extended sweep computes only the
 //! missing points. At the end `FILE` is written atomically and `FILE.partial` removed.
-//! The first line of `FILE` is the provenance comment (`# provenance: {…}`).
+//! The first line of `FILE` is the provenance comment (`# provenance: {…}`), the
+//! second the grid record, `# grid: {"points":P,"models":[…],"sha256":"…"}`: the
+//! number of grid points, the models run at each, and a SHA-256 over everything
+//! that decides the rows (the header, every row's prefix, the vehicle data, the
+//! track, the sample rate, the end time and the integrator).
+//!
+//! `--shard K/N` runs only the grid points i with i mod N = K (interleaved, so the
+//! shards of a sweep over speeds get similar work); the file is a sweep file of
+//! those rows, its grid record carrying `"shard":"K/N"`. `tbus sweep merge PARTS…
+//! --out FILE` joins shard files: it refuses parts whose grid records or headers
+//! differ, a point present twice and a point present in none (naming them), and
+//! writes the rows in grid order under a grid record without `shard`, so that the
+//! merged file equals the unsharded sweep's byte for byte after the provenance line.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -30,7 +42,10 @@ use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
-use crate::cli::{Common, SweepArgs, SweepModels};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::cli::{Common, MergeArgs, SweepAction, SweepArgs, SweepModels};
 use crate::error::{CliError, Result};
 use crate::history::History;
 use crate::models;
@@ -71,6 +86,50 @@ pub fn parse_param(s: &str) -> Result<ParamAxis> {
         path: path.trim().to_string(),
         values,
     })
+}
+
+/// Parses `--shard K/N` (0 ≤ K < N).
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let bad = || CliError::Option {
+        name: "shard",
+        reason: format!("`{s}` is not K/N with whole numbers 0 <= K < N"),
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || k >= n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// The grid record of a sweep file (its `# grid: {…}` line).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridRecord {
+    /// Number of grid points (rows = points × models).
+    pub points: usize,
+    /// The models run at each point, in row order.
+    pub models: Vec<String>,
+    /// SHA-256 (hex) of what decides the rows (see the module documentation).
+    pub sha256: String,
+    /// `K/N` in a shard's file; absent in a whole (or merged) sweep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+}
+
+impl GridRecord {
+    /// The comment line, with its newline.
+    pub fn line(&self) -> String {
+        let json = serde_json::to_string(self).unwrap_or_else(|_| "{}".into());
+        format!("{GRID_PREFIX}{json}\n")
+    }
+}
+
+/// Start of the grid record's line.
+pub const GRID_PREFIX: &str = "# grid: ";
+
+fn hex(d: &[u8]) -> String {
+    d.iter().map(|x| format!("{x:02x}")).collect()
 }
 
 /// Sets the number at `path` in a TOML document.
@@ -129,7 +188,8 @@ fn vehicle_at(
         .map_err(CliError::model(format!("vehicle data with {ctx}")))
 }
 
-const METRIC_COLUMNS: [&str; 8] = [
+/// The metrics of a row, after `status` (see the module documentation).
+pub const METRIC_COLUMNS: [&str; 8] = [
     "z_max_abs",
     "z1_max_abs",
     "z2_max_abs",
@@ -256,6 +316,101 @@ fn point_row(
     metrics_row(&h, &sc_point, &events, model)
 }
 
+/// Runs grid points one at a time with the sweep's own code (the Python bindings'
+/// `tbus.sweep`): the same rows as `tbus sweep` for the same points, the
+/// vehicles derived once per set of parameter values.
+pub struct PointRunner {
+    base: toml::Value,
+    axes: Vec<ParamAxis>,
+    cache: DerivedCache,
+}
+
+impl PointRunner {
+    /// A runner over `data` varying the numbers at `paths` (checked here: each must
+    /// address a number).
+    pub fn new(data: &trolleybus::VehicleData, paths: &[String]) -> Result<Self> {
+        let base = base_doc(data)?;
+        let axes: Vec<ParamAxis> = paths
+            .iter()
+            .map(|p| ParamAxis {
+                path: p.clone(),
+                values: vec![0.0],
+            })
+            .collect();
+        for ax in &axes {
+            let mut doc = base.clone();
+            let x = get_number(&base, &ax.path).unwrap_or(0.0);
+            set_path(&mut doc, &ax.path, x)?;
+        }
+        Ok(Self {
+            base,
+            axes,
+            cache: Mutex::new(BTreeMap::new()),
+        })
+    }
+
+    /// The metrics ([`METRIC_COLUMNS`]) of `model` (`linear` or `nonlinear`) at
+    /// `speed_kmh` with the parameters at `values` (in the order of the paths).
+    pub fn run(
+        &self,
+        sc: &Scenario,
+        speed_kmh: f64,
+        values: &[f64],
+        model: &str,
+    ) -> Result<Vec<f64>> {
+        if !(speed_kmh > 0.0 && speed_kmh <= 200.0) {
+            return Err(CliError::Option {
+                name: "speeds",
+                reason: format!("{speed_kmh} km/h is outside (0, 200] km/h"),
+            });
+        }
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            point_row(
+                &self.cache,
+                &self.base,
+                &self.axes,
+                sc,
+                speed_kmh,
+                values,
+                model,
+            )
+        }))
+        .unwrap_or_else(|_| {
+            Err(CliError::Model {
+                context: "sweep point".into(),
+                reason: "the model code panicked (a bug: please report it)".into(),
+            })
+        })
+    }
+}
+
+/// The number at `path`, if there is one.
+fn get_number(doc: &toml::Value, path: &str) -> Option<f64> {
+    let mut cur = doc;
+    for part in path.split('.') {
+        let (key, idx) = match part.split_once('[') {
+            Some((k, rest)) => (k, Some(rest.strip_suffix(']')?.parse::<usize>().ok()?)),
+            None => (part, None),
+        };
+        cur = cur.get(key)?;
+        if let Some(i) = idx {
+            cur = cur.get(i)?;
+        }
+    }
+    cur.as_float()
+        .or_else(|| cur.as_integer().map(|i| i as f64))
+}
+
+/// The vehicle data as a TOML document (for [`set_path`]).
+fn base_doc(data: &trolleybus::VehicleData) -> Result<toml::Value> {
+    toml::from_str(
+        &data
+            .to_toml_string()
+            .map_err(CliError::model("vehicle data"))?,
+    )
+    .map_err(CliError::model("vehicle data"))
+}
+
 /// `FILE.partial` beside `FILE`.
 fn partial_path(out: &Path) -> PathBuf {
     let name = out
@@ -290,6 +445,10 @@ fn earlier_rows(path: &Path, header: &str, n_prefix: usize) -> Result<BTreeMap<S
 
 /// Runs the command; returns the text for stdout.
 pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
+    if let Some(SweepAction::Merge(m)) = &a.action {
+        return merge(m);
+    }
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let axes = a
         .params
         .iter()
@@ -309,12 +468,7 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
         }
     }
     let base_data = models::vehicle(c)?;
-    let base: toml::Value = toml::from_str(
-        &base_data
-            .to_toml_string()
-            .map_err(CliError::model("vehicle data"))?,
-    )
-    .map_err(CliError::model("vehicle data"))?;
+    let base = base_doc(&base_data)?;
     // Every path must address a number (a typo fails here, before any work); the
     // values are checked per point, where a bad one becomes an error row.
     for ax in &axes {
@@ -347,7 +501,7 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
     let n_prefix = 3 + axes.len();
 
     type Job<'a> = (usize, &'a (f64, Vec<f64>), &'a str);
-    let jobs: Vec<Job> = grid
+    let all_jobs: Vec<Job> = grid
         .iter()
         .enumerate()
         .flat_map(|(i, g)| models_run.iter().map(move |m| (i, g, *m)))
@@ -358,6 +512,33 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
             s += &format!(",{x}");
         }
         s + "," + model
+    };
+    // The grid record: the same for every shard of one sweep.
+    let mut hash = Sha256::new();
+    hash.update(header.as_bytes());
+    for j in &all_jobs {
+        hash.update(b"\n");
+        hash.update(prefix(j).as_bytes());
+    }
+    hash.update(b"\nvehicle\n");
+    hash.update(toml::to_string(&base).unwrap_or_default().as_bytes());
+    let t_end = (!sc.t_end_default).then_some(sc.t_end);
+    hash.update(
+        format!(
+            "\ntrack {:?}\nsample rate {:?}\nt_end {t_end:?}\nintegrator {:?}",
+            sc.track, sc.sample_rate, sc.integrator
+        )
+        .as_bytes(),
+    );
+    let record = GridRecord {
+        points: grid.len(),
+        models: models_run.iter().map(|m| m.to_string()).collect(),
+        sha256: hex(&hash.finalize()),
+        shard: shard.map(|(k, n)| format!("{k}/{n}")),
+    };
+    let jobs: Vec<Job> = match shard {
+        Some((k, n)) => all_jobs.into_iter().filter(|j| j.0 % n == k).collect(),
+        None => all_jobs,
     };
 
     let partial = partial_path(&a.out);
@@ -484,7 +665,7 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
     for (k, line) in computed {
         rows[k] = Some(line);
     }
-    let mut text = crate::provenance::csv_comment() + &header + "\n";
+    let mut text = crate::provenance::csv_comment() + &record.line() + &header + "\n";
     let mut failed = 0;
     for r in rows.iter().flatten() {
         if r.splitn(n_prefix + 2, ',').nth(n_prefix) == Some("error") {
@@ -500,12 +681,207 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
     if partial.is_file() {
         let _ = std::fs::remove_file(&partial);
     }
+    let points = match &record.shard {
+        Some(k) => format!(
+            "shard {k}: {} of {}",
+            jobs.len() / models_run.len(),
+            grid.len()
+        ),
+        None => grid.len().to_string(),
+    };
     Ok(format!(
-        "sweep: {} grid points × {} model(s) = {} rows ({failed} failed, {resumed} resumed): wrote {}",
-        grid.len(),
+        "sweep: {points} grid points × {} model(s) = {} rows ({failed} failed, {resumed} resumed): wrote {}",
         models_run.len(),
         jobs.len(),
         a.out.display()
+    ))
+}
+
+/// At most this many points are named in a merge error (then `… and N more`).
+const NAMED: usize = 10;
+
+/// `a, b, c` of the first [`NAMED`] items, then `and N more`.
+fn name_some(v: &[String]) -> String {
+    let mut s = v.iter().take(NAMED).cloned().collect::<Vec<_>>().join(", ");
+    if v.len() > NAMED {
+        s += &format!(" and {} more", v.len() - NAMED);
+    }
+    s
+}
+
+/// One shard file: its grid record, header and rows.
+struct Part {
+    record: GridRecord,
+    header: String,
+    rows: Vec<(usize, String)>,
+}
+
+fn read_part(path: &Path) -> Result<Part> {
+    let text = crate::output::read_text(path)?;
+    let bad = |line: usize, reason: String| CliError::Csv {
+        path: path.to_path_buf(),
+        line,
+        reason,
+    };
+    let mut record = None;
+    let mut header = None;
+    let mut rows = Vec::new();
+    for (k, l) in text.lines().enumerate() {
+        if let Some(json) = l.strip_prefix(GRID_PREFIX) {
+            record = Some(
+                serde_json::from_str::<GridRecord>(json)
+                    .map_err(|e| bad(k + 1, format!("unreadable grid record: {e}")))?,
+            );
+        } else if l.starts_with('#') || l.trim().is_empty() {
+        } else if header.is_none() {
+            header = Some(l.to_string());
+        } else {
+            rows.push((k + 1, l.to_string()));
+        }
+    }
+    let record = record.ok_or_else(|| {
+        bad(
+            1,
+            "no `# grid:` line: not a file of `tbus sweep` (of this version)".into(),
+        )
+    })?;
+    let header = header.ok_or_else(|| bad(1, "no header line".into()))?;
+    Ok(Part {
+        record,
+        header,
+        rows,
+    })
+}
+
+/// `tbus sweep merge`: joins shard files in grid order (see the module documentation).
+pub fn merge(m: &MergeArgs) -> Result<String> {
+    let parts = m
+        .parts
+        .iter()
+        .map(|p| read_part(p))
+        .collect::<Result<Vec<_>>>()?;
+    let first = &parts[0];
+    let same_grid = |r: &GridRecord| {
+        r.points == first.record.points
+            && r.models == first.record.models
+            && r.sha256 == first.record.sha256
+    };
+    for (p, path) in parts.iter().zip(&m.parts).skip(1) {
+        if !same_grid(&p.record) || p.header != first.header {
+            return Err(CliError::Option {
+                name: "merge",
+                reason: format!(
+                    "{} is a part of a different sweep than {} (grid {} points, sha256 {}… \
+                     against {} points, sha256 {}…)",
+                    path.display(),
+                    m.parts[0].display(),
+                    p.record.points,
+                    &p.record.sha256[..p.record.sha256.len().min(12)],
+                    first.record.points,
+                    &first.record.sha256[..first.record.sha256.len().min(12)],
+                ),
+            });
+        }
+    }
+    let cols: Vec<&str> = first.header.split(',').collect();
+    let model_col = cols
+        .iter()
+        .position(|c| *c == "model")
+        .ok_or_else(|| CliError::Csv {
+            path: m.parts[0].clone(),
+            line: 1,
+            reason: "no `model` column in the header".into(),
+        })?;
+    let models = &first.record.models;
+    let n = first.record.points;
+    // slots[i * models + j]: the row of grid point i with model j, and its file.
+    let mut slots: Vec<Option<(String, usize)>> = vec![None; n * models.len()];
+    let mut duplicated = Vec::new();
+    for (pi, (p, path)) in parts.iter().zip(&m.parts).enumerate() {
+        for (line, row) in &p.rows {
+            let f: Vec<&str> = row.splitn(model_col + 2, ',').collect();
+            let bad = |reason: &str| CliError::Csv {
+                path: path.clone(),
+                line: *line,
+                reason: reason.to_string(),
+            };
+            let i: usize = f[0]
+                .parse()
+                .map_err(|_| bad("the first field is not a grid index"))?;
+            let j = f
+                .get(model_col)
+                .and_then(|mo| models.iter().position(|x| x == mo))
+                .ok_or_else(|| bad("unknown model"))?;
+            if i >= n {
+                return Err(bad(&format!(
+                    "grid index {i} is beyond the grid's {n} points"
+                )));
+            }
+            let slot = &mut slots[i * models.len() + j];
+            match slot {
+                Some((_, other)) => duplicated.push(format!(
+                    "{i} ({}, in {} and {})",
+                    models[j],
+                    m.parts[*other].display(),
+                    path.display()
+                )),
+                None => *slot = Some((row.clone(), pi)),
+            }
+        }
+    }
+    if !duplicated.is_empty() {
+        return Err(CliError::Option {
+            name: "merge",
+            reason: format!(
+                "{} duplicated point(s): {}",
+                duplicated.len(),
+                name_some(&duplicated)
+            ),
+        });
+    }
+    let missing: Vec<String> = slots
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(k, _)| {
+            if models.len() == 1 {
+                (k / models.len()).to_string()
+            } else {
+                format!("{} ({})", k / models.len(), models[k % models.len()])
+            }
+        })
+        .collect();
+    if !missing.is_empty() {
+        return Err(CliError::Option {
+            name: "merge",
+            reason: format!(
+                "{} of {} row(s) missing, grid point(s) {}: run their shards (or --resume them) first",
+                missing.len(),
+                slots.len(),
+                name_some(&missing)
+            ),
+        });
+    }
+    let record = GridRecord {
+        shard: None,
+        ..first.record.clone()
+    };
+    let mut text = crate::provenance::csv_comment() + &record.line() + &first.header + "\n";
+    let mut failed = 0;
+    for (row, _) in slots.iter().flatten() {
+        if row.splitn(model_col + 3, ',').nth(model_col + 1) == Some("error") {
+            failed += 1;
+        }
+        text += row;
+        text += "\n";
+    }
+    crate::output::write_atomic(&m.out, text.as_bytes())?;
+    Ok(format!(
+        "sweep merge: {} part(s), {n} grid points × {} model(s) = {} rows ({failed} failed): wrote {}",
+        parts.len(),
+        models.len(),
+        slots.len(),
+        m.out.display()
     ))
 }
 
@@ -526,5 +902,14 @@ mod tests {
         assert_eq!(p.values.len(), 3);
         assert!(parse_param("x=1,abc").is_err());
         assert!(parse_param("noequals").is_err());
+    }
+
+    #[test]
+    fn shards_are_k_of_n_with_k_below_n() {
+        assert_eq!(parse_shard("0/3").unwrap(), (0, 3));
+        assert_eq!(parse_shard(" 2 / 3 ").unwrap(), (2, 3));
+        for bad in ["3/3", "1/0", "-1/2", "1", "a/b", "1/2/3"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
     }
 }
