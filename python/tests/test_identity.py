@@ -125,3 +125,19 @@ def test_modes_match_tbus_modes_json(tbus_bin):
     for m in ("linear", "nonlinear"):
         assert_same([x["frequency_hz"] for x in got[m]], [x["frequency_hz"] for x in want[m]])
         assert [x["dominant"] for x in got[m]] == [x["dominant"] for x in want[m]]
+
+
+def test_mbs_model_file_and_dict_match_tbus_mbs_model(cli):
+    import tomllib
+    from pathlib import Path
+
+    model = Path(__file__).resolve().parents[2] / "docs" / "mbs-example-model.toml"
+    d = cli("mbs", "--model", str(model), "--equilibrium", "--t-end", "2", "--out", "m.csv")
+    header, data = _history(d / "m.csv")
+    r = tbus.mbs_model(model, equilibrium=True, t_end=2)
+    assert header == ["t", *r.columns]
+    assert_same(r.values, data[:, 1:])
+    spec = tomllib.loads(model.read_text(encoding="utf-8"))
+    r2 = tbus.mbs_model(spec, equilibrium=True, t_end=2)
+    assert_same(r2.values, data[:, 1:])
+    assert r.stats["stats"]["steps"] == r2.stats["stats"]["steps"]

@@ -5,9 +5,12 @@
 //! - `bless`: rewrites the golden files under `fixtures/golden/` from a fresh run of
 //!   the default study, after a human has reviewed the change. insta snapshots are
 //!   reviewed with `cargo insta review` (or accepted with `INSTA_UPDATE=always`).
+//! - `python`: the Python step of `verify` alone (a fresh venv, the extension built
+//!   with maturin, pytest; see `python.rs`).
 
 mod golden;
 mod layering;
+mod python;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -17,11 +20,12 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("verify") => verify(),
+        Some("python") => step_python(),
         Some("bless") => bless(),
         Some("layering") => layering::check_workspace(&project_root()),
         _ => {
             eprintln!(
-                "usage: cargo xtask <verify|bless|layering>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only"
+                "usage: cargo xtask <verify|bless|layering|python>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study, python)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only\n  python    the Python step of verify only (fresh venv, build, pytest)"
             );
             return ExitCode::from(2);
         }
@@ -72,12 +76,12 @@ fn step(name: &str, fix: &str, cmd: &mut Command) -> Result<(), String> {
 fn verify() -> Result<(), String> {
     let start = Instant::now();
     step(
-        "1/6 format",
+        "1/7 format",
         "Run `cargo fmt --all` and commit.",
         cargo().args(["fmt", "--all", "--", "--check"]),
     )?;
     step(
-        "2/6 clippy",
+        "2/7 clippy",
         "Fix the lints above (`cargo clippy --workspace --all-targets -- -D warnings`).",
         cargo().args([
             "clippy",
@@ -90,7 +94,7 @@ fn verify() -> Result<(), String> {
         ]),
     )?;
     step(
-        "3/6 rustdoc",
+        "3/7 rustdoc",
         "Fix the documentation warnings above (`RUSTDOCFLAGS=-Dwarnings cargo doc --workspace --no-deps`).",
         cargo()
             .args(["doc", "--workspace", "--no-deps", "--release"])
@@ -102,7 +106,7 @@ fn verify() -> Result<(), String> {
     // `INSTA_UPDATE=no` makes a changed snapshot a failure and never writes
     // `.snap.new` files; `INSTA_FORCE_PASS` is cleared.
     step(
-        "4/6 tests",
+        "4/7 tests",
         "A test failed. If it is a snapshot (`insta`), review it with `cargo insta review` \
          and commit the accepted `.snap` only if the change is intended.",
         cargo()
@@ -110,15 +114,28 @@ fn verify() -> Result<(), String> {
             .env("INSTA_UPDATE", "no")
             .env_remove("INSTA_FORCE_PASS"),
     )?;
-    println!("xtask: == 5/6 layering ==");
+    println!("xtask: == 5/7 layering ==");
     layering::check_workspace(&project_root())?;
-    println!("xtask: == 6/6 golden study ==");
+    println!("xtask: == 6/7 golden study ==");
     golden::verify_study(&project_root())?;
+    step_python()?;
     println!(
         "xtask: verify passed in {:.1} s",
         start.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// Step 7: the Python package in a fresh venv (see `python.rs`), timed.
+fn step_python() -> Result<(), String> {
+    println!("xtask: == 7/7 python (fresh venv, maturin, pytest) ==");
+    let start = Instant::now();
+    let r = python::verify(&project_root());
+    println!(
+        "xtask: 7/7 python took {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    r
 }
 
 fn bless() -> Result<(), String> {
