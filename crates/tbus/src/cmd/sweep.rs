@@ -523,10 +523,16 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
     hash.update(b"\nvehicle\n");
     hash.update(toml::to_string(&base).unwrap_or_default().as_bytes());
     let t_end = (!sc.t_end_default).then_some(sc.t_end);
+    // The track as its file text (every number round-trips), not its Debug form,
+    // which would also show caches built on first use.
+    let track = sc
+        .track
+        .to_toml_string()
+        .unwrap_or_else(|_| format!("{:?}", sc.track));
     hash.update(
         format!(
-            "\ntrack {:?}\nsample rate {:?}\nt_end {t_end:?}\nintegrator {:?}",
-            sc.track, sc.sample_rate, sc.integrator
+            "\ntrack {track}\nsample rate {:?}\nt_end {t_end:?}\nintegrator {:?}",
+            sc.sample_rate, sc.integrator
         )
         .as_bytes(),
     );
