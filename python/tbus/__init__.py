@@ -41,6 +41,7 @@ __all__ = [
     "excitation",
     "study",
     "modes",
+    "spectral",
     "sweep",
     "grid",
     "SweepResult",
@@ -435,6 +436,40 @@ def modes(vehicle: Vehicle | None = None) -> dict:
     --json``): ``{"linear": [...], "nonlinear": [...]}``, each mode with
     ``frequency_hz``, ``damped_hz``, ``damping_ratio``, ``dominant``."""
     return json.loads(_tbus.modes(_veh(vehicle)))
+
+
+def spectral(
+    cls: str,
+    vehicle: Vehicle | None = None,
+    *,
+    speed: float = 40.0,
+    n_min: float = 0.011,
+    n_max: float = 2.83,
+    waviness: float = 2.0,
+    points: int = 2000,
+) -> dict:
+    """Stationary response of the 7-DOF model to an ISO 8608 random road of class
+    ``cls`` (``tbus spectral --class C --json``), exactly from H(iω): the JSON
+    record (``channels`` with each channel's ``rms`` and, for vertical
+    accelerations, the ISO 2631-1 Wk-weighted ``a_w`` in m/s²) plus ``f`` (Hz),
+    ``road`` (the road's PSD, m²/Hz), ``columns`` and ``psd`` (one-sided PSDs,
+    one column per channel, unit²/Hz) as numpy arrays."""
+    if isinstance(points, bool) or not isinstance(points, numbers.Integral) or points < 0:
+        raise InputError(f"points: expected a non-negative integer, got {points!r}", "points")
+    js, csv = _tbus.spectral(
+        _veh(vehicle), _str("cls", cls), _real("speed", speed), _real("n_min", n_min),
+        _real("n_max", n_max), _real("waviness", waviness), int(points),
+    )
+    out = json.loads(js)
+    out.pop("psd_csv", None)
+    lines = [l for l in csv.splitlines() if l and not l.startswith("#")]
+    header = lines[0].split(",")
+    data = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    out["f"] = data[:, 0]
+    out["road"] = data[:, 1]
+    out["columns"] = header[2:]
+    out["psd"] = data[:, 2:]
+    return out
 
 
 from ._sweep import SweepResult, grid, sweep  # noqa: E402

@@ -67,6 +67,9 @@ def study(
     t_end: Optional[float], method: str, rtol: float, atol: Optional[float],
 ) -> str: ...
 def modes(vehicle: Optional[Vehicle]) -> str: ...
+def spectral(
+    vehicle: Optional[Vehicle], cls: str, speed: float, n_min: float, n_max: float, waviness: float, points: int
+) -> tuple[str, str]: ...
 def sweep_points(
     vehicle: Optional[Vehicle], track: Optional[Track], points: Sequence[tuple[float, Sequence[tuple[str, float]]]],
     models: Sequence[str], sample_rate: float, t_end: Optional[float], method: str, rtol: float,

@@ -44,6 +44,9 @@ import tbus
         (lambda: tbus.sweep([{"speed": 40}], executor=object()), "executor"),
         (lambda: tbus.sweep([{"speed": 40}], models="both-ish"), "models"),
         (lambda: tbus.linear().channel("zz"), "name"),
+        (lambda: tbus.spectral("Q"), "cls"),
+        (lambda: tbus.spectral("C", n_min=3.0), "n_min"),
+        (lambda: tbus.spectral(3), "cls"),
     ],
 )
 def test_bad_input_names_its_field(call, field):

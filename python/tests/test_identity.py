@@ -141,3 +141,22 @@ def test_mbs_model_file_and_dict_match_tbus_mbs_model(cli):
     r2 = tbus.mbs_model(spec, equilibrium=True, t_end=2)
     assert_same(r2.values, data[:, 1:])
     assert r.stats["stats"]["steps"] == r2.stats["stats"]["steps"]
+
+
+def test_spectral_matches_tbus_spectral(cli, tbus_bin):
+    import json
+    import subprocess
+
+    d = cli("spectral", "--class", "C", "--speed", "50", "--points", "300", "--out", "s.csv")
+    r = subprocess.run(
+        [tbus_bin, "spectral", "--class", "C", "--speed", "50", "--points", "300", "--json", "--out", "s2.csv"],
+        cwd=d, capture_output=True, text=True, check=True,
+    )
+    want = json.loads(r.stdout)
+    header, data = _history(d / "s.csv")
+    got = tbus.spectral("C", speed=50, points=300)
+    assert header == ["f", "road", *got["columns"]]
+    assert_same(got["f"], data[:, 0])
+    assert_same(got["psd"], data[:, 2:])
+    assert [c["name"] for c in got["channels"]] == [c["name"] for c in want["channels"]]
+    assert_same([c["rms"] for c in got["channels"]], [c["rms"] for c in want["channels"]])

@@ -39,6 +39,9 @@ fn py_err(py: Python<'_>, e: CliError) -> PyErr {
                 "sample-rate" => "sample_rate".to_string(),
                 "t-end" => "t_end".to_string(),
                 "speeds" => "speed".to_string(),
+                "n-min" => "n_min".to_string(),
+                "n-max" => "n_max".to_string(),
+                "class" => "cls".to_string(),
                 n => n.to_string(),
             }),
         ),
@@ -887,6 +890,56 @@ fn modes(py: Python<'_>, vehicle: Option<PyRef<'_, Vehicle>>) -> PyResult<String
     })
 }
 
+/// `tbus spectral --class C --json`: the stationary 7-DOF response to an ISO 8608
+/// road, by the command's own function; returns its JSON text and the text of the
+/// PSD CSV it writes (into a temporary directory, removed after).
+#[pyfunction]
+#[pyo3(signature = (vehicle, cls, speed, n_min, n_max, waviness, points))]
+fn spectral(
+    py: Python<'_>,
+    vehicle: Option<PyRef<'_, Vehicle>>,
+    cls: String,
+    speed: f64,
+    n_min: f64,
+    n_max: f64,
+    waviness: f64,
+    points: usize,
+) -> PyResult<(String, String)> {
+    let v = or_default_vehicle(py, vehicle)?;
+    run(py, || {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let file = VehicleFile::new(v.get())?;
+        let c = Common {
+            vehicle: file.0.clone(),
+            speed,
+            ..common_defaults()
+        };
+        let dir = std::env::temp_dir().join(format!(
+            "tbus-py-spectral-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::SeqCst)
+        ));
+        std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
+            path: dir.clone(),
+            source,
+        })?;
+        let a = tbus::cli::SpectralArgs {
+            class: cls,
+            n_min,
+            n_max,
+            waviness,
+            points,
+            json: true,
+            out: dir.join("spectral.csv"),
+        };
+        let r = tbus::cmd::spectral::spectral(&c, &a)
+            .and_then(|json| Ok((json, tbus::output::read_text(&a.out)?)));
+        let _ = std::fs::remove_dir_all(&dir);
+        r
+    })
+}
+
 /// One sweep row: `(ok, metrics, message)`.
 type Row = (bool, Vec<f64>, String);
 
@@ -998,6 +1051,7 @@ fn _tbus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(excitation, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(spectral, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_metric_columns, m)?)?;
     Ok(())
