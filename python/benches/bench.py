@@ -52,15 +52,22 @@ def dask_speedup(points: int, repeats: int) -> None:
                           dashboard_address=None) as cluster, Client(cluster) as client:
             client.wait_for_workers(n, timeout=60)
             tbus.sweep(grid[: 4 * n], executor=client, chunk_size=1)  # warm: imports on every worker
-            ts = []
+            ts, cpu = [], []
             for _ in range(repeats):
+                c0 = client.run(time.process_time)
                 t0 = time.perf_counter()
                 s = tbus.sweep(grid, executor=client, chunk_size=chunk)
                 ts.append(time.perf_counter() - t0)
+                c1 = client.run(time.process_time)
+                cpu.append(sum(c1[w] - c0[w] for w in c1 if w in c0))
                 assert s.status.count("ok") == points
             res[n] = statistics.median(ts)
+            # CPU seconds the workers got per wall second: about n on an idle machine;
+            # less when other processes hold the cores.
+            share = statistics.median(c / t for c, t in zip(cpu, ts))
             print(f"{points}-point linear sweep, {n} worker(s): median {res[n]:.2f} s of {repeats} "
-                  f"(chunks of {chunk})")
+                  f"(chunks of {chunk}); workers' CPU {statistics.median(cpu):.2f} s, "
+                  f"{share:.2f} cores busy on average")
     print(f"speed-up 2 workers / 1 worker: {res[1] / res[2]:.2f}×")
 
 
