@@ -141,6 +141,20 @@ pub enum Command {
     Spectral(SpectralArgs),
     /// Transmissibility of the 7-DOF model's channels per metre of road height.
     Frf(FrfArgs),
+    /// report.html (plots and the model moving) of an existing `tbus study` directory.
+    Report(ReportArgs),
+}
+
+/// `tbus report RUN_DIR` (give the run's `--vehicle` and scenario options again:
+/// the 3D scene and the mode shapes are rebuilt from them).
+#[derive(Debug, Clone, Args)]
+pub struct ReportArgs {
+    /// The directory a `tbus study` wrote.
+    #[arg(value_name = "RUN_DIR")]
+    pub run_dir: PathBuf,
+    /// Output file (default: RUN_DIR/report.html).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 /// `tbus spectral` (speed: the global `--speed`).

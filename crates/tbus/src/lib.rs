@@ -33,6 +33,8 @@ pub mod fuzz;
 #[doc(hidden)]
 pub mod history;
 #[doc(hidden)]
+pub mod html;
+#[doc(hidden)]
 pub mod inputs;
 #[doc(hidden)]
 pub mod interrupt;
@@ -79,6 +81,14 @@ pub fn run(cli: Cli) -> Result<String> {
         }
         (Some(c), None) => c,
     };
+    let report_out = match &command {
+        Command::Report(a) => Some(
+            a.out
+                .clone()
+                .unwrap_or_else(|| a.run_dir.join("report.html")),
+        ),
+        _ => None,
+    };
     // The output is checked and locked before anything is computed.
     let out = match &command {
         Command::Study(a) => Some((&a.out, OutKind::Dir)),
@@ -90,6 +100,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Spectral(a) => Some((&a.out, OutKind::File)),
         Command::Frf(a) => Some((&a.out, OutKind::File)),
         Command::Influence(a) => a.out.as_ref().map(|o| (o, OutKind::File)),
+        Command::Report(_) => report_out.as_ref().map(|o| (o, OutKind::File)),
         Command::Modes(_) | Command::Compare(_) | Command::Outputs(_) => None,
     };
     let _lock = match out {
@@ -118,6 +129,12 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Psd(a) => cmd::psd::run(a),
         Command::Spectral(a) => cmd::spectral::spectral(&cli.common, a),
         Command::Frf(a) => cmd::spectral::frf(&cli.common, a),
+        Command::Report(a) => {
+            let out = report_out.unwrap_or_default();
+            let page = html::from_run_dir(&a.run_dir, &cli.common)?;
+            output::write_all(&[(out.clone(), page.into_bytes())])?;
+            Ok(format!("wrote {}", out.display()))
+        }
     }
 }
 

@@ -219,13 +219,108 @@ impl Coverage {
     }
 }
 
-/// A mode pair: the i-th mode of each model by ascending frequency.
+/// The natural modes of both models, each list by ascending frequency, and their
+/// match by shape (`pairs`, in `report.md` and `report.html`; not in
+/// `report.json`, whose shape the golden files fix).
 #[derive(Debug, Clone, Serialize)]
 pub struct Modes {
     /// Linear 7-DOF model.
     pub linear: Vec<ModeRow>,
     /// Nonlinear multibody model (linearised about static equilibrium).
     pub nonlinear: Vec<ModeRow>,
+    /// The modes matched by shape ([`match_modes`]); empty when the shapes are
+    /// not known (then the tables list the modes by frequency only).
+    #[serde(skip)]
+    pub pairs: Vec<ModePair>,
+}
+
+/// One row of the modes table matched by shape.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModePair {
+    /// The 7-DOF mode (index into its list), if any.
+    pub linear: Option<usize>,
+    /// The 29-body mode (index into its list of shapes), if any.
+    pub nonlinear: Option<usize>,
+    /// Modal assurance criterion of the two shapes (0–1), when both exist.
+    pub mac: Option<f64>,
+}
+
+/// A 29-body mode with less than this share of its kinetic energy in the
+/// coordinates the seven describe (`crate::html::SevenShape::visibility`) is a
+/// local mode (steering, seat, motor,
+/// damper rod) that the 7-DOF model does not have: it is never matched, whatever
+/// its MAC (the MAC of a tiny vector says nothing about the motion).
+pub const VISIBLE_SHARE: f64 = 0.5;
+
+/// Modal assurance criterion |aᴴ W b|² / ((aᴴ W a)(bᴴ W b)) of two complex shapes
+/// over [φ, θ, z, z1, z2, z3, φ3] (`[re, im]` per coordinate), W = diag(w²): `w`
+/// turns each coordinate into a length (1 for displacements, a lever arm in m for
+/// rotations) so that no unit dominates. 1 for proportional shapes (any complex
+/// factor), 0 for W-orthogonal ones; 0 when either shape is zero.
+pub fn mac(a: &[[f64; 2]; 7], b: &[[f64; 2]; 7], w: &[f64; 7]) -> f64 {
+    let (mut re, mut im, mut aa, mut bb) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..7 {
+        let w2 = w[i] * w[i];
+        let ([ar, ai], [br, bi]) = (a[i], b[i]);
+        // conj(a) b = (ar − i ai)(br + i bi)
+        re += w2 * (ar * br + ai * bi);
+        im += w2 * (ar * bi - ai * br);
+        aa += w2 * (ar * ar + ai * ai);
+        bb += w2 * (br * br + bi * bi);
+    }
+    if aa == 0.0 || bb == 0.0 {
+        return 0.0;
+    }
+    (re * re + im * im) / (aa * bb)
+}
+
+/// Matches the 7-DOF modes (`linear` shapes) with the 29-body modes (`nonlinear`
+/// shapes projected onto the seven coordinates, with their visibility): greedily by descending MAC, each mode at
+/// most once, 29-body modes with a visibility below [`VISIBLE_SHARE`] excluded,
+/// an oscillating mode matched only with an oscillating one and an overdamped
+/// root (`true` beside the shape) only with an overdamped one. Rows: the 7-DOF modes in their order (with their match or none),
+/// then the unmatched 29-body modes in theirs.
+pub fn match_modes(
+    linear: &[([[f64; 2]; 7], bool)],
+    nonlinear: &[([[f64; 2]; 7], f64, bool)],
+    w: &[f64; 7],
+) -> Vec<ModePair> {
+    let mut cand = Vec::new();
+    for (i, (a, a_over)) in linear.iter().enumerate() {
+        for (j, (b, vis, b_over)) in nonlinear.iter().enumerate() {
+            if *vis >= VISIBLE_SHARE && a_over == b_over {
+                cand.push((mac(a, b, w), i, j));
+            }
+        }
+    }
+    cand.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let mut lin_of = vec![None; linear.len()];
+    let mut taken = vec![false; nonlinear.len()];
+    for (m, i, j) in cand {
+        if lin_of[i].is_none() && !taken[j] {
+            lin_of[i] = Some((j, m));
+            taken[j] = true;
+        }
+    }
+    let mut rows: Vec<ModePair> = lin_of
+        .iter()
+        .enumerate()
+        .map(|(i, m)| ModePair {
+            linear: Some(i),
+            nonlinear: m.map(|x| x.0),
+            mac: m.map(|x| x.1),
+        })
+        .collect();
+    rows.extend(
+        (0..nonlinear.len())
+            .filter(|&j| !taken[j])
+            .map(|j| ModePair {
+                linear: None,
+                nonlinear: Some(j),
+                mac: None,
+            }),
+    );
+    rows
 }
 
 /// Scenario facts recorded in the report.
@@ -842,22 +937,43 @@ pub fn markdown(r: &Report) -> String {
         .map(|e| format!("{} {:.3}–{:.3}", e.axle, e.t0, e.t1))
         .collect::<Vec<_>>()
         .join(", ");
-    s += "\n\n## Natural modes\n\n| # | linear f (Hz) | ζ | shape | nonlinear f (Hz) | ζ | shape |\n|---|---|---|---|---|---|---|\n";
-    for i in 0..r.modes.linear.len().max(r.modes.nonlinear.len()) {
-        let cell = |m: Option<&ModeRow>| {
-            m.map_or(" | | ".to_string(), |m| {
-                format!(
-                    "{:.3} | {:.3} | {}",
-                    m.frequency_hz, m.damping_ratio, m.dominant
-                )
-            })
-        };
-        s += &format!(
-            "| {} | {} | {} |\n",
-            i + 1,
-            cell(r.modes.linear.get(i)),
-            cell(r.modes.nonlinear.get(i))
-        );
+    s += "\n\n## Natural modes\n\n";
+    let cell = |m: Option<&ModeRow>| {
+        m.map_or(" | | ".to_string(), |m| {
+            let shape = if m.damped_hz == 0.0 {
+                format!("overdamped ({})", m.dominant)
+            } else {
+                m.dominant.clone()
+            };
+            format!("{:.3} | {:.3} | {}", m.frequency_hz, m.damping_ratio, shape)
+        })
+    };
+    if r.modes.pairs.is_empty() {
+        s += "| # | linear f (Hz) | ζ | shape | nonlinear f (Hz) | ζ | shape |\n|---|---|---|---|---|---|---|\n";
+        for i in 0..r.modes.linear.len().max(r.modes.nonlinear.len()) {
+            s += &format!(
+                "| {} | {} | {} |\n",
+                i + 1,
+                cell(r.modes.linear.get(i)),
+                cell(r.modes.nonlinear.get(i))
+            );
+        }
+    } else {
+        s += "Matched by shape: each 7-DOF mode with the 29-body mode whose shape, projected \
+              onto the seven coordinates, has the largest modal assurance criterion (MAC, \
+              rotations weighted by their lever arms); 29-body modes the seven coordinates \
+              barely see are not matched and follow below. An overdamped root (a real pair) \
+              has f = |λ|/2π and ζ ≥ 1.\n\n";
+        s += "| # | linear f (Hz) | ζ | shape | nonlinear f (Hz) | ζ | shape | MAC |\n|---|---|---|---|---|---|---|---|\n";
+        for (i, p) in r.modes.pairs.iter().enumerate() {
+            s += &format!(
+                "| {} | {} | {} | {} |\n",
+                i + 1,
+                cell(p.linear.and_then(|k| r.modes.linear.get(k))),
+                cell(p.nonlinear.and_then(|k| r.modes.nonlinear.get(k))),
+                p.mac.map_or("–".into(), |m| format!("{m:.3}"))
+            );
+        }
     }
     s += "\n## Metrics\n\nDisplacements in mm, rotations in mrad; σ is the envelope decay rate (1/s), δ the logarithmic decrement.\n\n";
     s += "| coordinate | model | max | t max (s) | min | t min (s) | RMS | σ (1/s) | δ | window (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
@@ -922,6 +1038,67 @@ pub fn markdown(r: &Report) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mac_is_one_for_proportional_shapes_and_zero_for_orthogonal_ones() {
+        let w = [1.0; 7];
+        let mut a = [[0.0; 2]; 7];
+        a[2] = [1.0, 0.0];
+        a[3] = [0.3, 0.1];
+        // b = (0.5 − 2i) a: proportional, MAC 1 (to rounding, 1e-12).
+        let b: [[f64; 2]; 7] =
+            std::array::from_fn(|i| [0.5 * a[i][0] + 2.0 * a[i][1], 0.5 * a[i][1] - 2.0 * a[i][0]]);
+        assert!((mac(&a, &b, &w) - 1.0).abs() < 1e-12);
+        let mut c = [[0.0; 2]; 7];
+        c[0] = [1.0, 0.0];
+        assert!(mac(&a, &c, &w).abs() < 1e-15);
+        // [1, 1] against [1, 0]: cos² 45° = 1/2 exactly; weight 2 on the second: 1/5.
+        let mut d = [[0.0; 2]; 7];
+        d[0] = [1.0, 0.0];
+        d[1] = [1.0, 0.0];
+        assert!((mac(&c, &d, &w) - 0.5).abs() < 1e-15);
+        let mut w2 = w;
+        w2[1] = 2.0;
+        assert!((mac(&c, &d, &w2) - 0.2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn matching_recovers_a_permutation_and_skips_invisible_modes() {
+        // Three 7-DOF shapes; the 29-body list holds them perturbed, in another
+        // order, plus a tiny "local" mode that equals shape 0 exactly (MAC 1) but is
+        // below the visibility share: it must stay unmatched.
+        let unit = |k: usize, e: f64| -> [[f64; 2]; 7] {
+            std::array::from_fn(|i| [if i == k { 1.0 } else { e }, 0.0])
+        };
+        // An overdamped root equal to shape 1 is not matched with that oscillating mode.
+        let lin = vec![
+            (unit(0, 0.0), false),
+            (unit(2, 0.0), false),
+            (unit(5, 0.0), false),
+        ];
+        let non = vec![
+            (unit(0, 0.0), 0.01, false),
+            (unit(5, 0.1), 1.0, false),
+            (unit(0, 0.1), 0.8, false),
+            (unit(2, 0.1), 0.9, false),
+            (unit(2, 0.0), 1.0, true),
+        ];
+        let p = match_modes(&lin, &non, &[1.0; 7]);
+        let got: Vec<(Option<usize>, Option<usize>)> =
+            p.iter().map(|r| (r.linear, r.nonlinear)).collect();
+        assert_eq!(
+            got,
+            vec![
+                (Some(0), Some(2)),
+                (Some(1), Some(3)),
+                (Some(2), Some(1)),
+                (None, Some(0)),
+                (None, Some(4))
+            ]
+        );
+        // MAC of a unit vector against itself plus 0.1 in six others: 1 / (1 + 6·0.01).
+        assert!((p[0].mac.unwrap() - 1.0 / 1.06).abs() < 1e-12);
+    }
 
     #[test]
     fn detrend_removes_a_slow_line_and_keeps_a_fast_sine() {

@@ -123,6 +123,10 @@ pub struct Computed {
     pub non_outputs: Vec<String>,
     /// The ride channels (`linear_ride.csv`, `nonlinear_ride.csv`).
     pub ride: Vec<String>,
+    /// The 3D scene and mode shapes of `report.html`.
+    pub extras: crate::html::Extras,
+    /// Wall time spent on `report.html`'s data so far (s).
+    pub html_s: f64,
 }
 
 /// Runs both models and builds the report (no files written); `outputs` are the
@@ -174,6 +178,7 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     let modes = Modes {
         linear: models::linear_modes(&lin_model),
         nonlinear: modes_res?,
+        pairs: Vec::new(),
     };
     crate::checks::stable(&modes.linear, "linear 7-DOF model")?;
     crate::checks::stable(&modes.nonlinear, "29-body model")?;
@@ -189,6 +194,9 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     timing.insert("linear_s".to_string(), t_lin);
     timing.insert("nonlinear_s".to_string(), t_non);
     let mut r = report::build(sc, coverage, events, &lin, &non, modes, timing)?;
+    let html_start = Instant::now();
+    let extras = crate::html::extras(&tb, &lin_model, &passage, &lin.t, &mut r.modes)?;
+    let html_s = html_start.elapsed().as_secs_f64();
     let az = models::comfort_channels(&layout);
     let lin_static: Vec<(String, f64)> = layout
         .tyres
@@ -231,6 +239,8 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
         lin_outputs: lin_out,
         non_outputs: non_out,
         ride,
+        extras,
+        html_s,
     })
 }
 
@@ -259,16 +269,14 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         paper_and(&k.non, &k.non_outputs),
     );
     let dir = &a.out;
+    let (lin_ride, non_ride) = (k.lin.select(&ride), k.non.select(&ride));
     let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
         (dir.join("linear.csv"), lin.to_csv().into_bytes()),
         (dir.join("nonlinear.csv"), non.to_csv().into_bytes()),
-        (
-            dir.join("linear_ride.csv"),
-            k.lin.select(&ride).to_csv().into_bytes(),
-        ),
+        (dir.join("linear_ride.csv"), lin_ride.to_csv().into_bytes()),
         (
             dir.join("nonlinear_ride.csv"),
-            k.non.select(&ride).to_csv().into_bytes(),
+            non_ride.to_csv().into_bytes(),
         ),
     ];
     for (name, svg) in figures(&lin, &non, &r.scenario.events) {
@@ -279,8 +287,12 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         crate::provenance::attach(&mut json, &p);
     }
     let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
-    files.push((dir.join("report.json"), json.into_bytes()));
+    files.push((dir.join("report.json"), json.clone().into_bytes()));
     files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
+    let page_start = Instant::now();
+    let page = crate::html::study_page(&json, &lin, &non, &lin_ride, &non_ride, &k.extras)?;
+    files.push((dir.join("report.html"), page.into_bytes()));
+    let html_s = k.html_s + page_start.elapsed().as_secs_f64();
     crate::output::write_all(&files)?;
 
     let mut s = format!(
@@ -313,6 +325,11 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
             k.statement
         );
     }
-    s += &format!("wrote {} files to {}", files.len(), dir.display());
+    s += &format!(
+        "report.html: {:.3} s of the run\nwrote {} files to {}",
+        html_s,
+        files.len(),
+        dir.display()
+    );
     Ok(s)
 }

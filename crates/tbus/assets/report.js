@@ -1,0 +1,469 @@
+// The page of `tbus study` / `tbus report`: plots (uPlot) and the 3D view (three.js)
+// from the JSON block #tbus-data. See crates/tbus/src/html.rs for the data layout.
+(function () {
+  "use strict";
+  const t0 = performance.now();
+  const D = JSON.parse(document.getElementById("tbus-data").textContent);
+  const app = document.getElementById("app");
+  const el = (tag, attrs, parent) => {
+    const e = document.createElement(tag);
+    for (const k in attrs || {}) {
+      if (k === "text") e.textContent = attrs[k];
+      else e.setAttribute(k, attrs[k]);
+    }
+    if (parent) parent.appendChild(e);
+    return e;
+  };
+  const COLORS = { linear: "#1f4e9c", nonlinear: "#b3261e" };
+  const hook = (window.__tbus = { data: D, ready: false, charts: [], errors: [] });
+  let frame = 0, playing = false, modeAnim = null;
+
+  // ---- summary ----
+  const R = D.report || {};
+  const S = R.scenario || {};
+  el("p", { class: "facts", text:
+    `Track: ${S.track}; ${S.speed_kmh} km/h; ${S.t_end_s} s at ${S.sample_rate_hz} Hz. ` +
+    `Displacements from static equilibrium, positive up; φ left side up, θ nose down. ` +
+    `Drag on a plot to zoom (all time axes follow), wheel to zoom, shift-drag to pan, ` +
+    `double-click to reset. Shaded: an axle on an obstacle.` }, app);
+  if (R.conclusions) {
+    const ul = el("ul", {}, app);
+    for (const c of R.conclusions) el("li", { text: `[${c.verdict}] ${c.statement}` }, ul);
+  }
+  const events = S.events || [];
+
+  // ---- 3D view skeleton (filled in below) ----
+  el("h2", { text: "The 29-body model moving (ghost: the 7-DOF model)" }, app);
+  const view = el("div", { id: "view3d" }, app);
+  const canvasBox = el("div", {}, view);
+  const canvas = el("canvas", { id: "canvas3d", width: 900, height: 480 }, canvasBox);
+  const slider = el("input", { id: "tslider", type: "range", min: 0, max: 0, value: 0, step: 1 }, canvasBox);
+  const controls = el("div", { id: "controls3d" }, view);
+  const tlabel = el("div", { id: "tlabel", text: "t = 0 s" }, controls);
+  const play = el("button", { id: "play", text: "play" }, controls);
+  const speedSel = el("select", { id: "speed" }, controls);
+  for (const s of [1, 0.5, 0.25, 0.1]) el("option", { value: s, text: `${s}× real time` }, speedSel);
+  const scaleLab = el("label", { text: "displacements × " }, controls);
+  const scaleSel = el("select", { id: "exaggerate" }, scaleLab);
+  for (const s of [1, 5, 10, 20]) el("option", { value: s, text: String(s) }, scaleSel);
+  scaleSel.value = "10";
+  const ghostLab = el("label", {}, controls);
+  const ghostBox = el("input", { type: "checkbox", id: "ghost", checked: "" }, ghostLab);
+  ghostLab.appendChild(document.createTextNode(" show the 7-DOF model as a ghost"));
+  const modeInfo = el("div", { id: "modeinfo", class: "note" }, controls);
+  el("div", { class: "note", text:
+    "Each body moves with the part it hangs from (car body: φ, θ, z; front half axles: " +
+    "z1, z2; rear axle: z3, φ3), from the seven coordinates of the run. Red tyre: off " +
+    "the road. Lines: air springs, dampers, bushings; magenta dot: the sprung CoG." }, controls);
+
+  // ---- modes table ----
+  const modesBox = el("div", {}, app);
+
+  // ---- charts ----
+  const charts = [];
+  let syncing = false;
+  let cursorTime = 0;
+  function bandsHook(u) {
+    const ctx = u.ctx;
+    const { left, top, width, height } = u.bbox;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(left, top, width, height);
+    ctx.clip();
+    for (const e of events) {
+      const x0 = u.valToPos(e.t0, "x", true), x1 = u.valToPos(e.t1, "x", true);
+      ctx.fillStyle = e.axle === "front" ? "rgba(255,190,60,0.25)" : "rgba(60,170,90,0.22)";
+      ctx.fillRect(x0, top, Math.max(1, x1 - x0), height);
+      ctx.fillStyle = "#555";
+      ctx.font = `${10 * devicePixelRatio}px sans-serif`;
+      ctx.fillText(e.axle, x0 + 2, top + 11 * devicePixelRatio);
+    }
+    ctx.restore();
+  }
+  function timeMarkerHook(u) {
+    const x = u.valToPos(cursorTime, "x", true);
+    const { top, height, left, width } = u.bbox;
+    if (x < left || x > left + width) return;
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.strokeStyle = "rgba(0,0,0,0.45)";
+    ctx.setLineDash([4, 3]);
+    ctx.beginPath();
+    ctx.moveTo(x, top);
+    ctx.lineTo(x, top + height);
+    ctx.stroke();
+    ctx.restore();
+  }
+  function syncX(src, min, max) {
+    if (syncing) return;
+    syncing = true;
+    for (const c of charts) if (c.u !== src) c.u.setScale("x", { min, max });
+    syncing = false;
+  }
+  function wheelPan(u) {
+    const over = u.over;
+    over.addEventListener("wheel", (e) => {
+      e.preventDefault();
+      const { min, max } = u.scales.x;
+      const x = u.posToVal(e.offsetX, "x");
+      const f = e.deltaY < 0 ? 0.8 : 1.25;
+      u.setScale("x", { min: x - (x - min) * f, max: x + (max - x) * f });
+    }, { passive: false });
+    over.addEventListener("mousedown", (e) => {
+      if (!e.shiftKey) return;
+      e.stopPropagation();
+      e.preventDefault();
+      const x0 = e.clientX, { min, max } = u.scales.x;
+      const per = (max - min) / u.over.clientWidth;
+      const move = (m) => {
+        const dx = (m.clientX - x0) * per;
+        u.setScale("x", { min: min - dx, max: max - dx });
+      };
+      const up = () => { document.removeEventListener("mousemove", move); document.removeEventListener("mouseup", up); };
+      document.addEventListener("mousemove", move);
+      document.addEventListener("mouseup", up);
+    }, true);
+  }
+  function fmt(v) {
+    if (v == null || !isFinite(v)) return "–";
+    const a = Math.abs(v);
+    return a !== 0 && (a < 1e-3 || a >= 1e5) ? v.toExponential(3) : v.toPrecision(4);
+  }
+  // Shared y ranges of the paper figures (linear and nonlinear side by side).
+  const shared = {};
+  for (const c of D.charts) {
+    if (!c.shared_y) continue;
+    for (const ys of c.y) for (const v of ys) {
+      if (!isFinite(v)) continue;
+      const s = (shared[c.shared_y] = shared[c.shared_y] || [Infinity, -Infinity]);
+      s[0] = Math.min(s[0], v * c.scale);
+      s[1] = Math.max(s[1], v * c.scale);
+    }
+  }
+  const tEnd = S.t_end_s || 1;
+  function makeChart(c, parent) {
+    const box = el("div", { class: "chart", "data-chart": c.id }, parent);
+    const t = D.times[c.file];
+    const x = c.idx.map((i) => t[i]);
+    const data = [x].concat(c.y.map((ys) => ys.map((v) => v * c.scale)));
+    const series = [{ label: "t (s)", value: (u, v) => (v == null ? "–" : v.toFixed(4)) }];
+    c.series.forEach((s) => series.push({
+      label: `${s.model}`, stroke: COLORS[s.model] || "#333", width: 1.25,
+      dash: s.model === "nonlinear" && c.series.length > 1 ? [6, 3] : undefined,
+      value: (u, v) => fmt(v), points: { show: false },
+    }));
+    const yr = c.shared_y && shared[c.shared_y];
+    const pad = yr ? 0.05 * (yr[1] - yr[0] || 1) : 0;
+    const w = Math.max(380, box.clientWidth || 440);
+    const opts = {
+      title: c.title, width: w, height: 220,
+      scales: {
+        x: { time: false, range: (u, mn, mx) => [mn, mx] },
+        y: yr ? { range: [yr[0] - pad, yr[1] + pad] } : { auto: true },
+      },
+      series,
+      axes: [{ label: "t (s)", size: 36 }, { label: c.display_unit, size: 60 }],
+      cursor: { sync: { key: "tbus-t" }, drag: { x: true, y: false }, points: { show: false } },
+      legend: { live: true },
+      hooks: {
+        drawClear: [bandsHook],
+        draw: [timeMarkerHook],
+        setScale: [(u, key) => { if (key === "x") syncX(u, u.scales.x.min, u.scales.x.max); }],
+        setCursor: [(u) => {
+          const i = u.cursor.idx;
+          if (i != null && u.cursor.event && !playing) setTimeFromCharts(u.data[0][i]);
+        }],
+      },
+    };
+    const u = new uPlot(opts, data, box);
+    wheelPan(u);
+    const rec = { id: c.id, u, box, chart: c };
+    charts.push(rec);
+    hook.charts.push({ id: c.id, canvas: u.ctx.canvas, box });
+    return rec;
+  }
+  el("h2", { text: "The paper's figures 6–9: linear (left) and nonlinear (right), same scales" }, app);
+  const paper = el("div", { class: "grid2" }, app);
+  for (const c of D.charts.filter((c) => c.group === "paper")) makeChart(c, paper);
+  el("h2", { text: "Every output channel, both models overlaid (linear solid, nonlinear dashed)" }, app);
+  const chBox = el("div", { class: "grid3" }, app);
+  for (const c of D.charts.filter((c) => c.group === "channels")) makeChart(c, chBox);
+
+  // Charts redraw their time marker when visible only (a full redraw of every
+  // chart per animation frame would cost more than the frame).
+  const visible = new Set();
+  const io = new IntersectionObserver((es) => {
+    for (const e of es) {
+      const r = charts.find((c) => c.box === e.target);
+      if (e.isIntersecting) visible.add(r); else visible.delete(r);
+    }
+  });
+  for (const c of charts) io.observe(c.box);
+  function redrawMarkers() { for (const c of visible) c.u.redraw(false, false); }
+
+  // ---- 3D ----
+  const M = D.motion || { t: [] };
+  const nFrames = M.t.length;
+  slider.max = Math.max(0, nFrames - 1);
+  const three = { ok: false };
+  hook.three = three;
+  function setupThree() {
+    const sc = D.scene;
+    if (!sc || typeof THREE === "undefined") { three.reason = "no scene data"; return; }
+    let renderer;
+    try {
+      renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    } catch (e) {
+      three.reason = "WebGL is not available: " + e.message;
+      el("p", { class: "note", text: "3D view unavailable: " + three.reason }, canvasBox);
+      return;
+    }
+    renderer.setPixelRatio(1);
+    renderer.setSize(900, 480, false);
+    const scene = new THREE.Scene();
+    scene.background = new THREE.Color(0xf4f6f8);
+    scene.add(new THREE.AmbientLight(0xffffff, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    sun.position.set(-5, 8, 12);
+    scene.add(sun);
+    const cb = sc.bodies.find((b) => b.name === "car_body") || sc.bodies[0];
+    const cx = cb.p[0];
+    const camera = new THREE.PerspectiveCamera(35, 900 / 480, 0.1, 200);
+    camera.up.set(0, 0, 1);
+    camera.position.set(cx - 5, 17, 6);
+    const orbit = new THREE.OrbitControls(camera, canvas);
+    orbit.target.set(cx, 0, 0.8);
+    orbit.update();
+    // One group per carrier and model; children placed relative to the pivot.
+    const pivots = { body: sc.pivots.body, fl: sc.pivots.fl, fr: sc.pivots.fr, rear: sc.pivots.rear, ground: [0, 0, 0] };
+    function rig(ghost) {
+      const g = {};
+      for (const k in pivots) {
+        const grp = new THREE.Group();
+        grp.position.set(...pivots[k]);
+        scene.add(grp);
+        g[k] = grp;
+      }
+      const mat = (color) => ghost
+        ? new THREE.MeshBasicMaterial({ color: 0x2060d0, transparent: true, opacity: 0.18, depthWrite: false })
+        : new THREE.MeshLambertMaterial({ color, transparent: true, opacity: 0.85 });
+      const objs = {};
+      for (const b of sc.bodies) {
+        // Wheels are drawn as their tyres below.
+        if (b.name.includes("wheel")) continue;
+        const big = b.name === "car_body";
+        const geo = new THREE.BoxGeometry(...b.size);
+        const m = new THREE.Mesh(geo, mat(big ? 0xc8ccd2 : 0x8a6d3b));
+        if (big) {
+          m.material.opacity = ghost ? 0.0 : 0.12;
+          m.material.depthWrite = false;
+          m.add(new THREE.LineSegments(new THREE.EdgesGeometry(geo),
+            new THREE.LineBasicMaterial(ghost ? { color: 0x2060d0, transparent: true, opacity: 0.5 } : { color: 0x6a7686 })));
+        }
+        const pv = pivots[b.carrier];
+        m.position.set(b.p[0] - pv[0], b.p[1] - pv[1], b.p[2] - pv[2]);
+        g[b.carrier].add(m);
+        objs[b.name] = m;
+      }
+      const tyres = {};
+      for (const t of sc.tyres) {
+        const geo = new THREE.CylinderGeometry(t.radius, t.radius, 0.28, 24);
+        const m = new THREE.Mesh(geo, ghost ? mat(0) : new THREE.MeshLambertMaterial({ color: 0x222222 }));
+        const pv = pivots[t.carrier];
+        m.position.set(t.p[0] - pv[0], t.p[1] - pv[1], t.p[2] - pv[2]);
+        g[t.carrier].add(m);
+        tyres[t.name] = m;
+      }
+      return { g, objs, tyres };
+    }
+    const main = rig(false), ghost = rig(true);
+    // Force elements: lines whose ends follow their carriers.
+    const lineMat = new THREE.LineBasicMaterial({ color: 0x0a9d32 });
+    const elems = sc.elements.map((e) => {
+      const geo = new THREE.BufferGeometry();
+      geo.setAttribute("position", new THREE.Float32BufferAttribute(new Float32Array(6), 3));
+      const line = new THREE.Line(geo, lineMat);
+      scene.add(line);
+      return { e, line };
+    });
+    // Road: one polyline per tyre track, in a group that moves back at the speed.
+    const road = new THREE.Group();
+    scene.add(road);
+    const xFront = Math.max(...sc.tyres.map((t) => t.p[0]));
+    const v = sc.speed;
+    const roadMat = new THREE.LineBasicMaterial({ color: 0x333333 });
+    for (const r of sc.roads) {
+      const xt = xFront - r.offset;
+      const pts = [xt - 30, r.y, 0, xt, r.y, r.h.length ? r.h[0] : 0];
+      for (let k = 0; k < r.h.length; k++) pts.push(xt + v * M.t[k], r.y, r.h[k]);
+      const geo = new THREE.BufferGeometry();
+      geo.setAttribute("position", new THREE.Float32BufferAttribute(pts, 3));
+      road.add(new THREE.Line(geo, roadMat));
+    }
+    // The sprung CoG probe: drawn on top of everything, for the eye and the test.
+    const probe = new THREE.Mesh(new THREE.SphereGeometry(0.07, 12, 8),
+      new THREE.MeshBasicMaterial({ color: 0xff00ff, depthTest: false, transparent: true, opacity: 1 }));
+    probe.renderOrder = 999;
+    main.g.body.add(probe);
+    const tmp = new THREE.Vector3();
+    function pose(r, q, k) {
+      // q: {phi, theta, z, z1, z2, z3, phi3} (rad, m); k: displacement scale.
+      const P = pivots;
+      r.g.body.position.set(P.body[0], P.body[1], P.body[2] + k * q.z);
+      r.g.body.rotation.set(k * q.phi, k * q.theta, 0, "XYZ");
+      r.g.fl.position.set(P.fl[0], P.fl[1], P.fl[2] + k * q.z1);
+      r.g.fr.position.set(P.fr[0], P.fr[1], P.fr[2] + k * q.z2);
+      r.g.rear.position.set(P.rear[0], P.rear[1], P.rear[2] + k * q.z3);
+      r.g.rear.rotation.set(k * q.phi3, 0, 0, "XYZ");
+    }
+    function worldOf(r, carrier, p) {
+      const pv = pivots[carrier];
+      tmp.set(p[0] - pv[0], p[1] - pv[1], p[2] - pv[2]);
+      r.g[carrier].updateMatrixWorld(true);
+      return tmp.applyMatrix4(r.g[carrier].matrixWorld).clone();
+    }
+    const COORDS = ["phi", "theta", "z", "z1", "z2", "z3", "phi3"];
+    function qAt(model, f) {
+      const m = M[model] || {};
+      const q = {};
+      for (const c of COORDS) q[c] = m[c] ? m[c][f] : 0;
+      return q;
+    }
+    function render() {
+      const k = Number(scaleSel.value);
+      let tNow;
+      if (modeAnim) {
+        const ph = ((performance.now() - modeAnim.start) / 1500) * 2 * Math.PI;
+        pose(main, modeAnim.q(modeAnim.non, ph), 1);
+        pose(ghost, modeAnim.q(modeAnim.lin, ph), 1);
+        tNow = M.t[frame] || 0;
+      } else {
+        pose(main, qAt("nonlinear", frame), k);
+        pose(ghost, qAt("linear", frame), k);
+        tNow = M.t[frame] || 0;
+        for (const t of sc.tyres) {
+          const c = (M.nonlinear || {})[`tyre_${t.name}_contact`];
+          const off = c && c[frame] < 0.5;
+          main.tyres[t.name].material.color.setHex(off ? 0xff2020 : 0x222222);
+        }
+      }
+      road.position.set(-v * tNow, 0, 0);
+      road.visible = !modeAnim;
+      for (const r of [ghost]) for (const k2 in r.g) r.g[k2].visible = ghostBox.checked;
+      for (const { e, line } of elems) {
+        const a = worldOf(main, e.a.carrier, e.a.p), b = worldOf(main, e.b.carrier, e.b.p);
+        const pos = line.geometry.attributes.position;
+        pos.setXYZ(0, a.x, a.y, a.z);
+        pos.setXYZ(1, b.x, b.y, b.z);
+        pos.needsUpdate = true;
+      }
+      renderer.render(scene, camera);
+    }
+    orbit.addEventListener("change", render);
+    ghostBox.addEventListener("change", render);
+    scaleSel.addEventListener("change", render);
+    Object.assign(three, {
+      ok: true, render, camera, scene,
+      worldOf: (model, carrier, p) => worldOf(model === "linear" ? ghost : main, carrier, p),
+      // World point (m) to canvas pixels (the drawing buffer's, origin top left).
+      toCanvas: (w) => {
+        camera.updateMatrixWorld(true);
+        const p = new THREE.Vector3(w[0], w[1], w[2]).project(camera);
+        return [(p.x + 1) / 2 * canvas.width, (1 - p.y) / 2 * canvas.height];
+      },
+      startMode: (lin, non, label) => {
+        modeAnim = { lin, non, start: performance.now(),
+          q: (shape, ph) => {
+            const q = {};
+            COORDS.forEach((c, i) => {
+              const s = shape ? shape[i] : [0, 0];
+              q[c] = s[0] * Math.cos(ph) - s[1] * Math.sin(ph);
+            });
+            return q;
+          } };
+        modeInfo.textContent = label + " — click the row again to stop";
+        loop();
+      },
+      stopMode: () => { modeAnim = null; modeInfo.textContent = ""; render(); },
+      modeRunning: () => !!modeAnim,
+    });
+  }
+  try { setupThree(); } catch (e) { three.reason = String(e); console.warn("3D view: " + e); }
+
+  function setFrame(f, fromCharts) {
+    frame = Math.max(0, Math.min(nFrames - 1, f | 0));
+    slider.value = frame;
+    cursorTime = M.t[frame] || 0;
+    tlabel.textContent = `t = ${cursorTime.toFixed(3)} s`;
+    if (three.ok && !three.modeRunning()) three.render();
+    if (!fromCharts) redrawMarkers();
+  }
+  function frameOf(t) {
+    // Frames are uniform in time.
+    if (nFrames < 2) return 0;
+    const dt = (M.t[nFrames - 1] - M.t[0]) / (nFrames - 1);
+    return Math.round((t - M.t[0]) / dt);
+  }
+  function setTimeFromCharts(t) { setFrame(frameOf(t), true); redrawMarkers(); }
+  slider.addEventListener("input", () => setFrame(Number(slider.value)));
+  let last = 0, simT = 0;
+  function loop(now) {
+    if (three.ok && three.modeRunning()) { three.render(); requestAnimationFrame(loop); return; }
+    if (!playing) return;
+    if (now !== undefined && last) {
+      simT += ((now - last) / 1000) * Number(speedSel.value);
+      if (simT > (M.t[nFrames - 1] || 0)) simT = 0;
+      setFrame(frameOf(simT));
+    }
+    last = now || 0;
+    requestAnimationFrame(loop);
+  }
+  play.addEventListener("click", () => {
+    playing = !playing;
+    play.textContent = playing ? "pause" : "play";
+    if (three.ok) three.stopMode();
+    simT = M.t[frame] || 0;
+    last = 0;
+    if (playing) requestAnimationFrame(loop);
+  });
+
+  // ---- modes ----
+  const MD = D.modes;
+  el("h2", { text: "Natural modes, matched by shape" }, modesBox);
+  if (MD && MD.pairs) {
+    el("p", { class: "note", text: MD.note || "" }, modesBox);
+    const tab = el("table", { class: "modes", id: "modes" }, modesBox);
+    const hd = el("tr", {}, tab);
+    for (const h of ["7-DOF f (Hz)", "ζ", "shape", "29-body f (Hz)", "ζ", "shape", "MAC"]) el("th", { text: h }, hd);
+    const f3 = (x) => (x == null ? "–" : Number(x).toFixed(3));
+    const kind = (m) => (m ? (m.overdamped ? "overdamped" : m.dominant) : "–");
+    MD.pairs.forEach((p, i) => {
+      const tr = el("tr", { class: "row", "data-mode": i }, tab);
+      const l = p.linear, n = p.nonlinear;
+      for (const v of [f3(l && l.frequency_hz), f3(l && l.damping_ratio), kind(l),
+        f3(n && n.frequency_hz), f3(n && n.damping_ratio), kind(n), f3(p.mac)]) el("td", { text: v }, tr);
+      tr.addEventListener("click", () => {
+        if (!three.ok) return;
+        const was = tr.classList.contains("active");
+        for (const r of tab.querySelectorAll("tr")) r.classList.remove("active");
+        if (was) { three.stopMode(); return; }
+        tr.classList.add("active");
+        playing = false; play.textContent = "play";
+        three.startMode(l && l.shape_display, n && n.shape_display,
+          `mode: 7-DOF ${f3(l && l.frequency_hz)} Hz / 29-body ${f3(n && n.frequency_hz)} Hz`);
+      });
+    });
+  } else {
+    el("p", { class: "note", text: "Mode shapes were not exported for this page." }, modesBox);
+  }
+
+  setFrame(0);
+  hook.setTime = (t) => setFrame(frameOf(t));
+  hook.frameTime = () => M.t[frame];
+  hook.scriptMs = performance.now() - t0;
+  // Interactive once the first frame with everything drawn is on screen.
+  requestAnimationFrame(() => {
+    hook.readyAt = performance.now();
+    hook.ready = true;
+  });
+})();

@@ -1,0 +1,218 @@
+// Opens a `tbus study` directory's report.html from a file:// URL in headless
+// Chromium (Debian's /usr/bin/chromium driven by playwright-core) and checks it:
+//   1. no console errors and no uncaught exceptions while loading and using it;
+//   2. every plot canvas is non-blank (enough non-background pixels);
+//   3. the time slider moves the 3D model: two renders at different times differ
+//      in the model's region, and the sprung CoG's rendered position (the centroid
+//      of the magenta probe's pixels) matches the position computed from z in
+//      nonlinear.csv (read here, not from the page) to PIXEL_TOL;
+//   4. the page's embedded data equal the CSV values at every kept sample;
+//   5. a click on a mode row animates the model;
+//   6. time to interactive (navigation start to window.__tbus.ready) ≤ TTI_MS.
+// Usage: node check-report.mjs RUN_DIR [--screenshots DIR]
+// Exit status 0 when every check passes, 1 otherwise; one line per check.
+import { chromium } from "playwright-core";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { pathToFileURL } from "node:url";
+
+const PIXEL_TOL = 2.0; // px: the probe's centroid is exact to well under a pixel
+// (a 12-segment sphere ~8 px across, symmetric about its centre); 2 px leaves room
+// for anti-aliasing at its rim, while a wrong z (×10 display scale: 1 mm ≈ 0.7 px,
+// and the CoG moves tens of mm) or a wrong time shows as many pixels.
+const TTI_MS = 2000; // the issue's target on this machine
+const MIN_INK = 200; // px of a 440×220 plot that are not background: axes alone give more
+
+const args = process.argv.slice(2);
+const runDir = args[0];
+if (!runDir) {
+  console.error("usage: node check-report.mjs RUN_DIR [--screenshots DIR]");
+  process.exit(2);
+}
+const shotsAt = args.indexOf("--screenshots");
+const shotDir = shotsAt >= 0 ? args[shotsAt + 1] : null;
+const html = path.resolve(runDir, "report.html");
+if (!fs.existsSync(html)) {
+  console.error(`no ${html}`);
+  process.exit(1);
+}
+
+function readCsv(file) {
+  const lines = fs.readFileSync(path.join(runDir, file), "utf8").split("\n").filter((l) => l && !l.startsWith("#"));
+  const names = lines[0].split(",");
+  const cols = names.map(() => []);
+  for (let k = 1; k < lines.length; k++) {
+    const f = lines[k].split(",");
+    for (let c = 0; c < names.length; c++) cols[c].push(Number(f[c]));
+  }
+  const out = {};
+  names.forEach((n, c) => (out[n] = cols[c]));
+  return out;
+}
+
+const failures = [];
+const check = (name, ok, detail) => {
+  console.log(`browser: ${ok ? "ok  " : "FAIL"} ${name}${detail ? ": " + detail : ""}`);
+  if (!ok) failures.push(name);
+};
+
+const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), "tbus-chromium-"));
+const ctx = await chromium.launchPersistentContext(userDataDir, {
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  headless: true,
+  viewport: { width: 1400, height: 900 },
+  args: [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    // WebGL without a GPU: Chromium's software renderer (SwiftShader), which
+    // recent versions enable only on request.
+    "--enable-unsafe-swiftshader",
+  ],
+});
+const errors = [];
+const requests = [];
+try {
+  const page = ctx.pages()[0] || (await ctx.newPage());
+  page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  page.on("request", (r) => { if (!r.url().startsWith("file:") && !r.url().startsWith("data:")) requests.push(r.url()); });
+  await page.goto(pathToFileURL(html).href, { waitUntil: "load", timeout: 60000 });
+  await page.waitForFunction(() => window.__tbus && window.__tbus.ready, null, { timeout: 30000 });
+  const [tti, script] = await page.evaluate(() => [window.__tbus.readyAt, window.__tbus.scriptMs]);
+  console.log(`browser: time to interactive ${tti.toFixed(0)} ms (navigation start to all plots and the 3D view drawn; the page's script ${script.toFixed(0)} ms of it)`);
+  check(`time to interactive ≤ ${TTI_MS} ms`, tti <= TTI_MS, `${tti.toFixed(0)} ms`);
+  check("no network requests", requests.length === 0, requests.slice(0, 3).join(", "));
+  const three = await page.evaluate(() => ({ ok: window.__tbus.three.ok, reason: window.__tbus.three.reason }));
+  check("3D view (WebGL) is up", three.ok, three.reason);
+
+  // 2. every plot canvas non-blank
+  const ink = await page.evaluate(async (minInk) => {
+    const out = [];
+    for (const c of window.__tbus.charts) {
+      c.box.scrollIntoView();
+      const cv = c.canvas;
+      const d = cv.getContext("2d").getImageData(0, 0, cv.width, cv.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && !(d[i] > 245 && d[i + 1] > 245 && d[i + 2] > 245)) n++;
+      if (n < minInk) out.push(`${c.id} (${n} px)`);
+    }
+    window.scrollTo(0, 0);
+    return { blank: out, total: window.__tbus.charts.length };
+  }, MIN_INK);
+  check(`every plot canvas non-blank (${ink.total} plots)`, ink.total > 0 && ink.blank.length === 0, ink.blank.join(", "));
+
+  // 4. embedded data equal the CSV values. Both sides are shortest round-trip
+  // decimals of the same f64 (Rust's `{}` in the CSV, serde_json's in the page),
+  // so the parsed numbers are identical: exact comparison is the property.
+  const data = await page.evaluate(() => window.__tbus.data);
+  const csv = {};
+  for (const f of Object.keys(data.times)) csv[f] = readCsv(f);
+  let compared = 0;
+  const bad = [];
+  for (const f of Object.keys(data.times)) {
+    const t = data.times[f];
+    if (t.length !== csv[f].t.length) bad.push(`${f}: ${t.length} times vs ${csv[f].t.length} rows`);
+    for (let i = 0; i < t.length; i++) if (t[i] !== csv[f].t[i]) { bad.push(`${f} t[${i}]`); break; }
+  }
+  for (const c of data.charts) {
+    c.series.forEach((s, k) => {
+      const col = csv[s.file][s.column];
+      if (!col) { bad.push(`${c.id}: no column ${s.column} in ${s.file}`); return; }
+      for (let j = 0; j < c.idx.length; j++) {
+        compared++;
+        const v = c.y[k][j], w = col[c.idx[j]];
+        if (!(v === w || (Number.isNaN(v) && Number.isNaN(w)))) { bad.push(`${c.id} ${s.column}[${c.idx[j]}] ${v} vs ${w}`); break; }
+      }
+    });
+  }
+  check(`embedded data equal the CSV values (${compared} kept samples)`, compared > 0 && bad.length === 0, bad.slice(0, 3).join("; "));
+
+  // 3. the time slider moves the model
+  if (three.ok) {
+    const non = csv["nonlinear.csv"];
+    const dt = non.t[1] - non.t[0];
+    // At rest, and where the body is highest above or below equilibrium (from the CSV).
+    let kMax = 0;
+    non.z.forEach((v, k) => { if (Math.abs(v) > Math.abs(non.z[kMax])) kMax = k; });
+    const tA = 0.0, tB = non.t[kMax];
+    const grab = async (t) => page.evaluate((t) => {
+      window.__tbus.setTime(t);
+      const src = document.getElementById("canvas3d");
+      const c = document.createElement("canvas");
+      c.width = src.width; c.height = src.height;
+      const g = c.getContext("2d");
+      g.drawImage(src, 0, 0);
+      const d = g.getImageData(0, 0, c.width, c.height).data;
+      let sx = 0, sy = 0, n = 0;
+      for (let y = 0; y < c.height; y++) for (let x = 0; x < c.width; x++) {
+        const i = 4 * (y * c.width + x);
+        if (d[i] > 200 && d[i + 1] < 90 && d[i + 2] > 200) { sx += x + 0.5; sy += y + 0.5; n++; }
+      }
+      (window.__tbus.snaps = window.__tbus.snaps || []).push(d);
+      return { t: window.__tbus.frameTime(), probe: n ? [sx / n, sy / n, n] : null,
+        scale: Number(document.getElementById("exaggerate").value) };
+    }, t);
+    const a = await grab(tA), b = await grab(tB);
+    // Pixels whose colour changed between the two renders.
+    const diff = await page.evaluate(() => {
+      const [p, q] = window.__tbus.snaps.slice(-2);
+      let n = 0;
+      for (let i = 0; i < p.length; i += 4) if (Math.abs(p[i] - q[i]) + Math.abs(p[i + 1] - q[i + 1]) + Math.abs(p[i + 2] - q[i + 2]) > 30) n++;
+      return n;
+    });
+    if (shotDir) {
+      fs.mkdirSync(shotDir, { recursive: true });
+      await page.evaluate((t) => window.__tbus.setTime(t), tB);
+      await page.locator("#canvas3d").screenshot({ path: path.join(shotDir, "model-3d.png") });
+      await page.screenshot({ path: path.join(shotDir, "page.png") });
+    }
+    check(`3D renders at t = ${a.t.toFixed(3)} s and ${b.t.toFixed(3)} s differ`, diff > 500, `${diff} px differ`);
+    for (const s of [a, b]) {
+      const row = Math.round(s.t / dt);
+      const z = non.z[row];
+      const want = await page.evaluate(({ z, k }) => {
+        const p = window.__tbus.data.scene.pivots.body;
+        return window.__tbus.three.toCanvas([p[0], p[1], p[2] + k * z]);
+      }, { z, k: s.scale });
+      const got = s.probe;
+      const err = got ? Math.hypot(got[0] - want[0], got[1] - want[1]) : Infinity;
+      check(`sprung CoG on screen at t = ${s.t.toFixed(3)} s where nonlinear.csv's z = ${(z * 1e3).toFixed(2)} mm puts it`,
+        err <= PIXEL_TOL, got ? `rendered (${got[0].toFixed(1)}, ${got[1].toFixed(1)}), expected (${want[0].toFixed(1)}, ${want[1].toFixed(1)}), ${err.toFixed(2)} px` : "probe not found");
+    }
+    // 5. a mode row animates the model
+    const moving = await page.evaluate(async () => {
+      const row = document.querySelector("#modes tr.row");
+      if (!row) return { ok: false, why: "no mode rows" };
+      row.click();
+      const snap = () => {
+        const src = document.getElementById("canvas3d");
+        const c = document.createElement("canvas");
+        c.width = src.width; c.height = src.height;
+        const g = c.getContext("2d");
+        g.drawImage(src, 0, 0);
+        return g.getImageData(0, 0, c.width, c.height).data;
+      };
+      await new Promise((r) => setTimeout(r, 200));
+      const p = snap();
+      await new Promise((r) => setTimeout(r, 500));
+      const q = snap();
+      let n = 0;
+      for (let i = 0; i < p.length; i += 4) if (Math.abs(p[i] - q[i]) + Math.abs(p[i + 1] - q[i + 1]) + Math.abs(p[i + 2] - q[i + 2]) > 30) n++;
+      const running = window.__tbus.three.modeRunning();
+      row.click();
+      return { ok: running && n > 200, why: `${n} px changed, running ${running}` };
+    });
+    check("a click on a mode row animates the model", moving.ok, moving.why);
+  }
+  // 1. console errors, over everything above
+  check("no console errors", errors.length === 0, errors.slice(0, 3).join(" | "));
+} finally {
+  await ctx.close();
+  fs.rmSync(userDataDir, { recursive: true, force: true });
+}
+if (failures.length) {
+  console.log(`browser: ${failures.length} check(s) failed`);
+  process.exit(1);
+}
+console.log("browser: all checks passed");
