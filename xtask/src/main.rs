@@ -2,10 +2,13 @@
 //!
 //! - `verify`: every check CI runs, in order, stopping at the first failure with the
 //!   command that fixes or explains it. Never rewrites a file.
+//! - `browser [DIR]`: the browser step alone on a study output directory
+//!   ([`browser`]; default `target/xtask-study`, which `verify` writes).
 //! - `bless`: rewrites the golden files under `fixtures/golden/` from a fresh run of
 //!   the default study, after a human has reviewed the change. insta snapshots are
 //!   reviewed with `cargo insta review` (or accepted with `INSTA_UPDATE=always`).
 
+mod browser;
 mod golden;
 mod layering;
 
@@ -19,9 +22,16 @@ fn main() -> ExitCode {
         Some("verify") => verify(),
         Some("bless") => bless(),
         Some("layering") => layering::check_workspace(&project_root()),
+        Some("browser") => {
+            let dir = args.get(1).map_or_else(
+                || project_root().join("target").join("xtask-study"),
+                std::path::PathBuf::from,
+            );
+            browser::verify(&project_root(), &dir).map(|_| ())
+        }
         _ => {
             eprintln!(
-                "usage: cargo xtask <verify|bless|layering>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only"
+                "usage: cargo xtask <verify|bless|layering|browser [DIR]>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study, report.html in a browser)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only\n  browser   check DIR/report.html (default target/xtask-study) in headless Chromium"
             );
             return ExitCode::from(2);
         }
@@ -72,12 +82,12 @@ fn step(name: &str, fix: &str, cmd: &mut Command) -> Result<(), String> {
 fn verify() -> Result<(), String> {
     let start = Instant::now();
     step(
-        "1/6 format",
+        "1/7 format",
         "Run `cargo fmt --all` and commit.",
         cargo().args(["fmt", "--all", "--", "--check"]),
     )?;
     step(
-        "2/6 clippy",
+        "2/7 clippy",
         "Fix the lints above (`cargo clippy --workspace --all-targets -- -D warnings`).",
         cargo().args([
             "clippy",
@@ -90,7 +100,7 @@ fn verify() -> Result<(), String> {
         ]),
     )?;
     step(
-        "3/6 rustdoc",
+        "3/7 rustdoc",
         "Fix the documentation warnings above (`RUSTDOCFLAGS=-Dwarnings cargo doc --workspace --no-deps`).",
         cargo()
             .args(["doc", "--workspace", "--no-deps", "--release"])
@@ -102,7 +112,7 @@ fn verify() -> Result<(), String> {
     // `INSTA_UPDATE=no` makes a changed snapshot a failure and never writes
     // `.snap.new` files; `INSTA_FORCE_PASS` is cleared.
     step(
-        "4/6 tests",
+        "4/7 tests",
         "A test failed. If it is a snapshot (`insta`), review it with `cargo insta review` \
          and commit the accepted `.snap` only if the change is intended.",
         cargo()
@@ -110,14 +120,20 @@ fn verify() -> Result<(), String> {
             .env("INSTA_UPDATE", "no")
             .env_remove("INSTA_FORCE_PASS"),
     )?;
-    println!("xtask: == 5/6 layering ==");
+    println!("xtask: == 5/7 layering ==");
     layering::check_workspace(&project_root())?;
-    println!("xtask: == 6/6 golden study ==");
+    println!("xtask: == 6/7 golden study ==");
     golden::verify_study(&project_root())?;
-    println!(
-        "xtask: verify passed in {:.1} s",
-        start.elapsed().as_secs_f64()
-    );
+    println!("xtask: == 7/7 report.html in a browser ==");
+    let study = project_root().join("target").join("xtask-study");
+    let browser = browser::verify(&project_root(), &study)?;
+    let secs = start.elapsed().as_secs_f64();
+    match browser {
+        browser::Outcome::Passed => println!("xtask: verify passed in {secs:.1} s"),
+        browser::Outcome::Skipped(why) => println!(
+            "xtask: verify passed in {secs:.1} s, EXCEPT the browser step: SKIPPED: no browser: {why}"
+        ),
+    }
     Ok(())
 }
 

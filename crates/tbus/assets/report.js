@@ -76,7 +76,10 @@
       ctx.fillRect(x0, top, Math.max(1, x1 - x0), height);
       ctx.fillStyle = "#555";
       ctx.font = `${10 * devicePixelRatio}px sans-serif`;
-      ctx.fillText(e.axle, x0 + 2, top + 11 * devicePixelRatio);
+      // Front labels on the first line, rear on the second: the two axles'
+      // passages of one obstacle lie closer than a label is wide.
+      const line = e.axle === "front" ? 1 : 2;
+      ctx.fillText(e.axle, x0 + 2, top + 11 * line * devicePixelRatio);
     }
     ctx.restore();
   }
@@ -436,7 +439,7 @@
     const hd = el("tr", {}, tab);
     for (const h of ["7-DOF f (Hz)", "ζ", "shape", "29-body f (Hz)", "ζ", "shape", "MAC"]) el("th", { text: h }, hd);
     const f3 = (x) => (x == null ? "–" : Number(x).toFixed(3));
-    const kind = (m) => (m ? (m.overdamped ? "overdamped" : m.dominant) : "–");
+    const kind = (m) => (m ? (m.overdamped ? `overdamped (${m.dominant})` : m.dominant) : "–");
     MD.pairs.forEach((p, i) => {
       const tr = el("tr", { class: "row", "data-mode": i }, tab);
       const l = p.linear, n = p.nonlinear;

@@ -863,4 +863,44 @@ mod tests {
         // Short histories are kept whole.
         assert_eq!(envelope_indices(&t[..150], &[&v[..150]], 100).len(), 150);
     }
+
+    #[test]
+    fn the_page_embeds_exact_csv_values_and_cannot_be_broken_by_a_name() {
+        // A channel name with `</script>` in it must not end the data block early.
+        let mut h = History::new(&["z", "x</script>y"]);
+        for k in 0..5000 {
+            let t = k as f64 * 1e-3;
+            h.push(t, &[(7.0 * t).sin() * 1e-2, t.cos()]);
+        }
+        let report = json!({ "scenario": { "events": [] } });
+        let files = [RunFile {
+            file: "linear.csv",
+            model: "linear",
+            history: &h,
+        }];
+        let html = page(&report, &files, &Extras::default());
+        assert_eq!(
+            html.matches("</script>").count(),
+            4,
+            "3 libraries + the data block"
+        );
+        let start = html.find(r#"id="tbus-data">"#).unwrap() + r#"id="tbus-data">"#.len();
+        let end = start + html[start..].find("</script>").unwrap();
+        let d: Value = serde_json::from_str(&html[start..end]).unwrap();
+        let chart = d["charts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == "ch_z")
+            .unwrap();
+        // Every kept value is the history's value at its index: the same f64
+        // after the round trip through shortest decimal text (exact by design).
+        let idx = chart["idx"].as_array().unwrap();
+        let y = chart["y"][0].as_array().unwrap();
+        assert!(idx.len() < 5000 && idx.len() >= 2 * COLUMNS.min(2500) - 2);
+        for (i, v) in idx.iter().zip(y) {
+            let i = i.as_u64().unwrap() as usize;
+            assert_eq!(v.as_f64().unwrap().to_bits(), h.columns[0][i].to_bits());
+        }
+    }
 }

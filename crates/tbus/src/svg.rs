@@ -67,6 +67,44 @@ const MARGIN_R: f64 = 16.0;
 const MARGIN_T: f64 = 56.0;
 const MARGIN_B: f64 = 72.0;
 const GAP: f64 = 40.0;
+/// Figure title font size (px) and line height.
+const TITLE_FS: f64 = 15.0;
+const TITLE_LINE: f64 = 19.0;
+/// Legend rows start this far below the plot, under the x-axis label (whose
+/// baseline is 30 px below it).
+const LEGEND_TOP: f64 = 50.0;
+const LEGEND_ROW: f64 = 14.0;
+
+/// A conservative width estimate (px) of `text` in a sans-serif font of size
+/// `fs`: 0.62 em per character covers the widest common glyphs of DejaVu/Arial
+/// text (lower-case averages ≈ 0.5 em), so text laid out by it is not clipped.
+pub fn text_width(text: &str, fs: f64) -> f64 {
+    0.62 * fs * text.chars().count() as f64
+}
+
+/// `text` broken at spaces into lines no wider than `width` px at size `fs`
+/// ([`text_width`]); a single word wider than that stays on its own line.
+pub fn wrap(text: &str, fs: f64, width: f64) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    for w in text.split_whitespace() {
+        let next = if cur.is_empty() {
+            w.to_string()
+        } else {
+            format!("{cur} {w}")
+        };
+        if !cur.is_empty() && text_width(&next, fs) > width {
+            lines.push(std::mem::take(&mut cur));
+            cur = w.to_string();
+        } else {
+            cur = next;
+        }
+    }
+    if !cur.is_empty() || lines.is_empty() {
+        lines.push(cur);
+    }
+    lines
+}
 
 /// Escapes text for XML content and attributes.
 pub fn escape(s: &str) -> String {
@@ -169,7 +207,20 @@ impl Figure<'_> {
     pub fn render(&self) -> String {
         let n = self.panels.len().max(1) as f64;
         let width = MARGIN_L + n * PANEL_W + (n - 1.0) * (GAP + MARGIN_L) + MARGIN_R;
-        let height = MARGIN_T + PANEL_H + MARGIN_B;
+        // The title wraps inside the figure (a long one was clipped at both
+        // edges); the plots move down by its extra lines.
+        let title = wrap(&self.title, TITLE_FS, width - 16.0);
+        let extra_top = TITLE_LINE * (title.len() - 1) as f64;
+        // Legend rows below the x-axis label, two entries per row.
+        let rows = self
+            .panels
+            .iter()
+            .map(|p| p.series.len().div_ceil(2))
+            .max()
+            .unwrap_or(0)
+            .max(1) as f64;
+        let margin_b = MARGIN_B.max(LEGEND_TOP + LEGEND_ROW * rows + 8.0);
+        let height = MARGIN_T + extra_top + PANEL_H + margin_b;
         let ((x0, x1), (y0, y1)) = self.ranges();
         let mut s = String::new();
         let _ = writeln!(
@@ -178,17 +229,20 @@ impl Figure<'_> {
         );
         let _ = writeln!(s, "<title>{}</title>", escape(&self.title));
         let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="20" text-anchor="middle" font-size="15">{}</text>"#,
-            width / 2.0,
-            escape(&self.title)
-        );
+        for (i, line) in title.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                r#"<text class="title" x="{:.1}" y="{:.1}" text-anchor="middle" font-size="{TITLE_FS}">{}</text>"#,
+                width / 2.0,
+                20.0 + TITLE_LINE * i as f64,
+                escape(line)
+            );
+        }
         let xt = ticks(x0, x1, 8);
         let yt = ticks(y0, y1, 6);
         for (k, p) in self.panels.iter().enumerate() {
             let left = MARGIN_L + k as f64 * (PANEL_W + GAP + MARGIN_L);
-            let top = MARGIN_T;
+            let top = MARGIN_T + extra_top;
             let sx = |t: f64| left + (t - x0) / (x1 - x0) * PANEL_W;
             let sy = |y: f64| top + (y1 - y) / (y1 - y0) * PANEL_H;
             let _ = writeln!(s, r#"<g class="panel" data-title="{}">"#, escape(&p.title));
@@ -264,7 +318,7 @@ impl Figure<'_> {
                     ser.color,
                     d.trim_end()
                 );
-                let ly = top + PANEL_H + 36.0 + 14.0 * (j / 2) as f64;
+                let ly = top + PANEL_H + LEGEND_TOP + LEGEND_ROW * (j / 2) as f64;
                 let lx = left + 10.0 + 210.0 * (j % 2) as f64;
                 let _ = writeln!(
                     s,
@@ -321,6 +375,67 @@ mod tests {
         let vmax = r.iter().fold(f64::NEG_INFINITY, |m, p| m.max(p.1));
         let full = v.iter().fold(f64::NEG_INFINITY, |m, &p| m.max(p));
         assert!(vmax == full);
+    }
+
+    #[test]
+    fn long_titles_wrap_inside_the_figure_and_the_legend_clears_the_axis_label() {
+        let t = [0.0, 1.0];
+        let title =
+            "vertical displacement of the left front half axle z1: linear and nonlinear overlaid";
+        let series = |name: &str| Series {
+            name: name.into(),
+            t: &t,
+            v: vec![0.0, 1.0],
+            color: "black",
+            dashed: false,
+        };
+        let fig = Figure {
+            title: title.into(),
+            y_label: "z1 (mm)".into(),
+            x_label: "t (s)".into(),
+            panels: vec![Panel {
+                title: "both models".into(),
+                series: vec![series("linear z1"), series("nonlinear z1")],
+                bands: vec![],
+            }],
+        };
+        let svg = fig.render();
+        let width: f64 = svg
+            .split("width=\"")
+            .nth(1)
+            .and_then(|r| r.split('"').next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        // Every title line, centred, fits inside the figure by the estimate.
+        let lines: Vec<&str> = svg
+            .lines()
+            .filter(|l| l.contains("class=\"title\""))
+            .map(|l| l.split('>').nth(1).unwrap().split('<').next().unwrap())
+            .collect();
+        assert!(lines.len() >= 2, "{lines:?}");
+        assert_eq!(lines.join(" "), title);
+        for l in &lines {
+            assert!(text_width(l, TITLE_FS) <= width, "{l}");
+        }
+        // The legend's text baselines lie at least one text height (12 px)
+        // below the x-axis label's baseline.
+        let y_of = |text: &str| -> f64 {
+            let tag = format!(">{text}</text>");
+            let at = svg.find(&tag).unwrap();
+            let open = svg[..at].rfind("<text").unwrap();
+            svg[open..at]
+                .split(" y=\"")
+                .nth(1)
+                .and_then(|r| r.split('"').next())
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        let label = y_of("t (s)");
+        for name in ["linear z1", "nonlinear z1"] {
+            assert!(y_of(name) - label >= 12.0, "{name}");
+        }
     }
 
     #[test]

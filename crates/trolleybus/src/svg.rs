@@ -5,17 +5,45 @@
 //!
 //! Layout: the ground on the left, each body one column right of its parent
 //! (depth in the tree), rows in depth-first order, so every subtree occupies
-//! consecutive rows.
+//! consecutive rows. Each row holds one body, so a horizontal line never meets
+//! another body's box; vertical lines run in the channel between a column's
+//! boxes and the next column's joint circles (tree connectors at its right
+//! edge, bushings in lanes left of them), so no line passes through a circle
+//! or a label. A legend under the tree explains every joint code used.
 
 use std::fmt::Write;
 
 use crate::data::VehicleData;
-use crate::topology::Topology;
+use crate::topology::{JointKind, Topology};
 
-const COL: f64 = 250.0;
+const COL: f64 = 300.0;
 const ROW: f64 = 34.0;
 const BOX_W: f64 = 190.0;
 const BOX_H: f64 = 24.0;
+/// Joint circle radius and its centre's distance left of the child's box.
+const R: f64 = 17.0;
+const JOINT_DX: f64 = 30.0;
+/// Tree connectors turn down this far left of the joint circle's edge.
+const TURN_DX: f64 = 8.0;
+/// Bushing lanes: the first this far right of the box edge, then every `LANE` px.
+const LANE0: f64 = 10.0;
+const LANE: f64 = 5.0;
+const LANES: usize = 8;
+const LEGEND_ROW: f64 = 16.0;
+
+/// What a joint code means (the paper's alaska names; axes 1 = x, 2 = y, 3 = z
+/// of the vehicle frame).
+fn meaning(k: JointKind) -> &'static str {
+    match k {
+        JointKind::Bunc => "unconstrained: 3 translations, 3 rotations (6 DOF)",
+        JointKind::Bsph => "spherical: 3 rotations about a point (3 DOF)",
+        JointKind::Uni23 => "universal: rotations about axes 2 (y), then 3 (z) (2 DOF)",
+        JointKind::Pri3 => "prismatic: translation along axis 3 (z) (1 DOF)",
+        JointKind::Rev1 => "revolute about axis 1 (x) (1 DOF)",
+        JointKind::Rev2 => "revolute about axis 2 (y) (1 DOF)",
+        JointKind::Rev3 => "revolute about axis 3 (z) (1 DOF)",
+    }
+}
 
 /// Renders the scheme. Bushings are drawn between the bodies they join.
 #[must_use]
@@ -47,8 +75,10 @@ pub fn kinematic_scheme(topo: &Topology, data: &VehicleData) -> String {
         row[i] = r;
     }
     let max_depth = depth.iter().copied().max().unwrap_or(1);
-    let width = 60.0 + COL * (max_depth as f64 + 1.0);
-    let height = 80.0 + ROW * n as f64;
+    let kinds: std::collections::BTreeSet<JointKind> = topo.joints.iter().map(|j| j.kind).collect();
+    let width = (60.0 + COL * (max_depth as f64 + 1.0)).max(720.0);
+    let legend_top = 50.0 + ROW * n as f64 + 10.0;
+    let height = legend_top + LEGEND_ROW * (kinds.len() as f64 + 3.0) + 10.0;
     let pos = |i: usize| (40.0 + COL * depth[i] as f64, 50.0 + ROW * row[i] as f64);
     let mut s = String::new();
     let _ = writeln!(
@@ -78,16 +108,19 @@ pub fn kinematic_scheme(topo: &Topology, data: &VehicleData) -> String {
             }
             None => (70.0, ground_y),
         };
-        let jx = x - 30.0;
+        let jx = x - JOINT_DX;
+        let turn = jx - R - TURN_DX;
+        // Parent → circle's left edge, circle's right edge → child box: the
+        // line stops at the circle instead of crossing its label.
         let _ = writeln!(
             s,
-            r##"<polyline points="{px},{py} {},{py} {},{y} {x},{y}" fill="none" stroke="#000"/>"##,
-            jx - 10.0,
-            jx - 10.0
+            r##"<polyline class="tree" points="{px},{py} {turn},{py} {turn},{y} {},{y}" fill="none" stroke="#000"/><line class="tree" x1="{}" y1="{y}" x2="{x}" y2="{y}" stroke="#000"/>"##,
+            jx - R,
+            jx + R
         );
         let _ = writeln!(
             s,
-            r##"<circle cx="{jx}" cy="{y}" r="17" fill="#fff" stroke="#000"/><text x="{jx}" y="{}" text-anchor="middle" font-size="9">{}</text>"##,
+            r##"<circle cx="{jx}" cy="{y}" r="{R}" fill="#fff" stroke="#000"/><text x="{jx}" y="{}" text-anchor="middle" font-size="9">{}</text>"##,
             y + 3.0,
             j.kind.name()
         );
@@ -108,7 +141,7 @@ pub fn kinematic_scheme(topo: &Topology, data: &VehicleData) -> String {
             let (xa, ya) = pos(a);
             let (xb, yb) = pos(c);
             let (xa, xb) = (xa + BOX_W, xb + BOX_W);
-            let xm = xa.max(xb) + 18.0 + 4.0 * (row[a] % 5) as f64;
+            let xm = xa.max(xb) + LANE0 + LANE * (row[a] % LANES) as f64;
             let _ = writeln!(
                 s,
                 r##"<polyline points="{xa},{ya} {xm},{ya} {xm},{yb} {xb},{yb}" fill="none" stroke="#c00" stroke-dasharray="4,3"><title>bushing {}</title></polyline>"##,
@@ -116,10 +149,34 @@ pub fn kinematic_scheme(topo: &Topology, data: &VehicleData) -> String {
             );
         }
     }
+    // Legend: every joint code in the scheme, then the line styles.
     let _ = writeln!(
         s,
-        r##"<text x="20" y="{}" fill="#c00">dashed: bushings closing the loops</text>"##,
-        height - 12.0
+        r#"<text x="20" y="{legend_top}" font-weight="bold">Joint codes (circles; joint to the parent body on the left)</text>"#
+    );
+    let mut y = legend_top;
+    for k in &kinds {
+        y += LEGEND_ROW;
+        let _ = writeln!(
+            s,
+            r#"<text class="legend" x="20" y="{y}"><tspan font-weight="bold">{}</tspan> — {}</text>"#,
+            k.name(),
+            meaning(*k)
+        );
+    }
+    y += LEGEND_ROW;
+    let _ = writeln!(
+        s,
+        r##"<line x1="20" y1="{}" x2="50" y2="{}" stroke="#c00" stroke-dasharray="4,3"/><text x="56" y="{y}" fill="#c00">bushing closing a loop (hover for its name)</text>"##,
+        y - 4.0,
+        y - 4.0
+    );
+    y += LEGEND_ROW;
+    let _ = writeln!(
+        s,
+        r##"<line x1="20" y1="{}" x2="50" y2="{}" stroke="#000"/><text x="56" y="{y}">tree: parent body → joint → child body (boxes numbered in tree order)</text>"##,
+        y - 4.0,
+        y - 4.0
     );
     s.push_str("</svg>\n");
     s
@@ -139,6 +196,76 @@ mod tests {
         assert_eq!(svg.matches("<circle").count(), 29);
         assert_eq!(svg.matches("<title>bushing").count(), data.bushings.len());
         assert!(svg.contains(">PRI3<") && svg.contains(">UNI23<") && svg.contains(">BUNC<"));
+    }
+
+    #[test]
+    fn the_legend_names_every_joint_code_and_no_bushing_lane_reaches_a_circle() {
+        let data = VehicleData::skoda_21tr().expect("data");
+        let t = topology(&data).expect("topology");
+        let svg = kinematic_scheme(&t, &data);
+        for j in &t.joints {
+            let entry = format!("<tspan font-weight=\"bold\">{}</tspan> — ", j.kind.name());
+            assert!(
+                svg.contains(&entry),
+                "no legend entry for {}",
+                j.kind.name()
+            );
+        }
+        // No line passes through a joint circle: every segment of every polyline
+        // and line keeps at least the radius from every circle centre (a tree
+        // line ends on its own circle's edge, at exactly R; 1e-9 px for rounding).
+        let attr = |tag: &str, name: &str| -> Option<f64> {
+            tag.split(&format!(" {name}=\""))
+                .nth(1)?
+                .split('"')
+                .next()?
+                .parse()
+                .ok()
+        };
+        let mut circles = Vec::new();
+        let mut segments = Vec::new();
+        for tag in svg.split('<').skip(1) {
+            if tag.starts_with("circle") {
+                circles.push((attr(tag, "cx").unwrap(), attr(tag, "cy").unwrap()));
+            } else if tag.starts_with("polyline") {
+                let pts: Vec<(f64, f64)> = tag
+                    .split("points=\"")
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|p| {
+                        let (a, b) = p.split_once(',').unwrap();
+                        (a.parse().unwrap(), b.parse().unwrap())
+                    })
+                    .collect();
+                segments.extend(pts.windows(2).map(|w| (w[0], w[1])));
+            } else if tag.starts_with("line ") {
+                let p = |a: &str| attr(tag, a).unwrap();
+                segments.push(((p("x1"), p("y1")), (p("x2"), p("y2"))));
+            }
+        }
+        assert_eq!(circles.len(), 29);
+        let dist = |(cx, cy): (f64, f64), ((ax, ay), (bx, by)): ((f64, f64), (f64, f64))| {
+            let (dx, dy) = (bx - ax, by - ay);
+            let l2 = dx * dx + dy * dy;
+            let u = if l2 > 0.0 {
+                (((cx - ax) * dx + (cy - ay) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (cx - ax - u * dx).hypot(cy - ay - u * dy)
+        };
+        for c in &circles {
+            for seg in &segments {
+                assert!(
+                    dist(*c, *seg) >= R - 1e-9,
+                    "segment {seg:?} crosses the circle at {c:?}"
+                );
+            }
+        }
     }
 
     /// Writes docs/trolleybus-kinematic-scheme.svg when `TROLLEYBUS_WRITE_SVG=1`
