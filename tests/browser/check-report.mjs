@@ -102,6 +102,18 @@ try {
   }, MIN_INK);
   check(`every plot canvas non-blank (${ink.total} plots)`, ink.total > 0 && ink.blank.length === 0, ink.blank.join(", "));
 
+  // Zooming one plot's time axis zooms every plot's (linked axes).
+  const linked = await page.evaluate(async () => {
+    const cs = window.__tbus.charts;
+    cs[cs.length - 1].u.setScale("x", { min: 2, max: 3 });
+    // uPlot commits scale changes in a microtask; let them land.
+    await new Promise((r) => setTimeout(r, 50));
+    const off = cs.filter((c) => Math.abs(c.u.scales.x.min - 2) > 1e-9 || Math.abs(c.u.scales.x.max - 3) > 1e-9);
+    cs[0].u.setScale("x", { min: cs[0].u.data[0][0], max: cs[0].u.data[0][cs[0].u.data[0].length - 1] });
+    return off.map((c) => c.id);
+  });
+  check("zooming one plot's time axis zooms all of them", linked.length === 0, linked.slice(0, 5).join(", "));
+
   // 4. embedded data equal the CSV values. Both sides are shortest round-trip
   // decimals of the same f64 (Rust's `{}` in the CSV, serde_json's in the page),
   // so the parsed numbers are identical: exact comparison is the property.
@@ -136,8 +148,14 @@ try {
     let kMax = 0;
     non.z.forEach((v, k) => { if (Math.abs(v) > Math.abs(non.z[kMax])) kMax = k; });
     const tA = 0.0, tB = non.t[kMax];
+    // Moves the time slider (as a user drags it) to the frame nearest t.
     const grab = async (t) => page.evaluate((t) => {
-      window.__tbus.setTime(t);
+      const mt = window.__tbus.data.motion.t;
+      let f = 0;
+      mt.forEach((x, k) => { if (Math.abs(x - t) < Math.abs(mt[f] - t)) f = k; });
+      const slider = document.getElementById("tslider");
+      slider.value = String(f);
+      slider.dispatchEvent(new Event("input", { bubbles: true }));
       const src = document.getElementById("canvas3d");
       const c = document.createElement("canvas");
       c.width = src.width; c.height = src.height;

@@ -182,7 +182,7 @@
     wheelPan(u);
     const rec = { id: c.id, u, box, chart: c };
     charts.push(rec);
-    hook.charts.push({ id: c.id, canvas: u.ctx.canvas, box });
+    hook.charts.push({ id: c.id, canvas: u.ctx.canvas, box, u });
     return rec;
   }
   el("h2", { text: "The paper's figures 6–9: linear (left) and nonlinear (right), same scales" }, app);

@@ -723,7 +723,8 @@ fn extras_for(c: &crate::cli::Common, _report: &Value, t: &[f64]) -> Result<Extr
         nonlinear: crate::models::trolleybus_modes(&tb)?,
         pairs: Vec::new(),
     };
-    extras(&tb, &lin, &passage, t, &mut modes)
+    let shapes = body_modes_on_seven(&tb)?;
+    extras(&tb, &lin, &passage, t, &mut modes, shapes)
 }
 
 /// Lever arms (m) that weight the rotations in the MAC: half the front track for
@@ -735,8 +736,8 @@ fn lever_arms(tb: &trolleybus::Trolleybus) -> [f64; 7] {
     [half_track, half_base, 1.0, 1.0, 1.0, 1.0, half_track]
 }
 
-/// The page's 3D scene and mode data for a study whose output times are `t`;
-/// fills `modes.pairs` with the match by shape when the 29-body shapes line up
+/// The page's 3D scene and mode data for a study whose output times are `t`,
+/// with the 29-body shapes `body` ([`body_modes_on_seven`]); fills `modes.pairs` with the match by shape when the 29-body shapes line up
 /// with `modes.nonlinear` (same modes, same order: frequencies within 1e-6
 /// relative), else leaves it empty.
 pub fn extras(
@@ -745,11 +746,11 @@ pub fn extras(
     passage: &road::Passage,
     t: &[f64],
     modes: &mut crate::report::Modes,
+    body: Vec<SevenShape>,
 ) -> Result<Extras> {
     let frames: Vec<f64> = frame_indices(t).iter().map(|&i| t[i]).collect();
     let scene = scene(tb, passage, &frames)?;
     let seven = seven_dof_modes(lin);
-    let body = body_modes_on_seven(tb)?;
     let w = lever_arms(tb);
     let lines_up = body.len() == modes.nonlinear.len()
         && body.iter().zip(&modes.nonlinear).all(|(a, b)| {
@@ -893,14 +894,27 @@ mod tests {
             .iter()
             .find(|c| c["id"] == "ch_z")
             .unwrap();
-        // Every kept value is the history's value at its index: the same f64
-        // after the round trip through shortest decimal text (exact by design).
-        let idx = chart["idx"].as_array().unwrap();
-        let y = chart["y"][0].as_array().unwrap();
-        assert!(idx.len() < 5000 && idx.len() >= 2 * COLUMNS.min(2500) - 2);
-        for (i, v) in idx.iter().zip(y) {
-            let i = i.as_u64().unwrap() as usize;
-            assert_eq!(v.as_f64().unwrap().to_bits(), h.columns[0][i].to_bits());
+        // Every kept value is the history's value at its index, written as the
+        // shortest decimal that reads back as the same f64 (checked with Rust's
+        // correctly rounded parser; serde_json's default parser may be 1 ulp off,
+        // a browser's JSON.parse is exact).
+        let idx: Vec<usize> = chart["idx"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|i| i.as_u64().unwrap() as usize)
+            .collect();
+        assert!(
+            idx.len() < 5000 && idx.len() >= 2 * COLUMNS - 2,
+            "{}",
+            idx.len()
+        );
+        let want: Vec<f64> = idx.iter().map(|&i| h.columns[0][i]).collect();
+        let text = serde_json::to_string(&vec![want.clone()]).unwrap();
+        assert!(html.contains(&format!("\"y\":{text}")));
+        let inner = &text[2..text.len() - 2];
+        for (t, w) in inner.split(',').zip(&want) {
+            assert_eq!(t.parse::<f64>().unwrap().to_bits(), w.to_bits(), "{t}");
         }
     }
 }

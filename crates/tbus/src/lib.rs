@@ -5,7 +5,9 @@
 //! the ŠKODA VÝZKUM test track, 40 km/h — with the linear analytical 7-DOF model
 //! (`linear7`) and the nonlinear 29-body model (`trolleybus` on `mbs`), and writes
 //! CSV histories, SVG plots in the layout of the paper's figures 6–9, and
-//! `report.md`/`report.json` with the paper's conclusions recomputed.
+//! `report.md`/`report.json` with the paper's conclusions recomputed, and
+//! `report.html`, one self-contained page with interactive plots of every channel
+//! and the 29-body model moving in 3D (`html`; `tbus report RUN_DIR` rebuilds it).
 //!
 //! Every failure prints one line `tbus: error: …` on stderr and exits with status 1,
 //! the argument parser's errors included; an interrupt (SIGINT, SIGTERM, SIGHUP)
@@ -132,7 +134,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Report(a) => {
             let out = report_out.unwrap_or_default();
             let page = html::from_run_dir(&a.run_dir, &cli.common)?;
-            output::write_all(&[(out.clone(), page.into_bytes())])?;
+            output::write_atomic(&out, page.as_bytes())?;
             Ok(format!("wrote {}", out.display()))
         }
     }

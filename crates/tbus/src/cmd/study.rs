@@ -167,11 +167,18 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
             let t0 = Instant::now();
             let (h, m) = rayon::join(
                 || models::trolleybus_channels(&tb, sc, &crate::cmd::outputs::refs(&non_names)),
-                || models::trolleybus_modes(&tb),
+                // report.html's mode shapes beside the modes (they share nothing).
+                || {
+                    rayon::join(
+                        || models::trolleybus_modes(&tb),
+                        || crate::html::body_modes_on_seven(&tb),
+                    )
+                },
             );
             (h, t0.elapsed().as_secs_f64(), m)
         },
     );
+    let (modes_res, shapes) = modes_res;
     let (lin_model, lin) = lin_res?;
     let non = non_res?;
     pb.inc(2);
@@ -195,7 +202,7 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     timing.insert("nonlinear_s".to_string(), t_non);
     let mut r = report::build(sc, coverage, events, &lin, &non, modes, timing)?;
     let html_start = Instant::now();
-    let extras = crate::html::extras(&tb, &lin_model, &passage, &lin.t, &mut r.modes)?;
+    let extras = crate::html::extras(&tb, &lin_model, &passage, &lin.t, &mut r.modes, shapes?)?;
     let html_s = html_start.elapsed().as_secs_f64();
     let az = models::comfort_channels(&layout);
     let lin_static: Vec<(String, f64)> = layout
@@ -270,29 +277,38 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
     );
     let dir = &a.out;
     let (lin_ride, non_ride) = (k.lin.select(&ride), k.non.select(&ride));
-    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
-        (dir.join("linear.csv"), lin.to_csv().into_bytes()),
-        (dir.join("nonlinear.csv"), non.to_csv().into_bytes()),
-        (dir.join("linear_ride.csv"), lin_ride.to_csv().into_bytes()),
-        (
-            dir.join("nonlinear_ride.csv"),
-            non_ride.to_csv().into_bytes(),
-        ),
-    ];
-    for (name, svg) in figures(&lin, &non, &r.scenario.events) {
-        files.push((dir.join(name), svg.into_bytes()));
-    }
     let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
     if let Some(p) = crate::provenance::current() {
         crate::provenance::attach(&mut json, &p);
     }
     let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
-    files.push((dir.join("report.json"), json.clone().into_bytes()));
+    // report.html is built beside the CSV and SVG text (they only read the same data).
+    let (mut files, (page, page_s)) = rayon::join(
+        || {
+            let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
+                (dir.join("linear.csv"), lin.to_csv().into_bytes()),
+                (dir.join("nonlinear.csv"), non.to_csv().into_bytes()),
+                (dir.join("linear_ride.csv"), lin_ride.to_csv().into_bytes()),
+                (
+                    dir.join("nonlinear_ride.csv"),
+                    non_ride.to_csv().into_bytes(),
+                ),
+            ];
+            for (name, svg) in figures(&lin, &non, &r.scenario.events) {
+                files.push((dir.join(name), svg.into_bytes()));
+            }
+            files
+        },
+        || {
+            let t0 = Instant::now();
+            let page = crate::html::study_page(&json, &lin, &non, &lin_ride, &non_ride, &k.extras);
+            (page, t0.elapsed().as_secs_f64())
+        },
+    );
+    files.push((dir.join("report.json"), json.into_bytes()));
     files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
-    let page_start = Instant::now();
-    let page = crate::html::study_page(&json, &lin, &non, &lin_ride, &non_ride, &k.extras)?;
-    files.push((dir.join("report.html"), page.into_bytes()));
-    let html_s = k.html_s + page_start.elapsed().as_secs_f64();
+    files.push((dir.join("report.html"), page?.into_bytes()));
+    let html_s = k.html_s + page_s;
     crate::output::write_all(&files)?;
 
     let mut s = format!(
@@ -326,7 +342,7 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         );
     }
     s += &format!(
-        "report.html: {:.3} s of the run\nwrote {} files to {}",
+        "report.html: {:.3} s of work (mode shapes beside the modes, page beside the CSV output)\nwrote {} files to {}",
         html_s,
         files.len(),
         dir.display()
