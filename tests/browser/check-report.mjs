@@ -119,15 +119,15 @@ try {
   // so the parsed numbers are identical: exact comparison is the property.
   const data = await page.evaluate(() => window.__tbus.data);
   const csv = {};
-  for (const f of Object.keys(data.times)) csv[f] = readCsv(f);
+  for (const c of data.charts) for (const s of c.series) if (!csv[s.file]) csv[s.file] = readCsv(s.file);
   let compared = 0;
   const bad = [];
-  for (const f of Object.keys(data.times)) {
-    const t = data.times[f];
-    if (t.length !== csv[f].t.length) bad.push(`${f}: ${t.length} times vs ${csv[f].t.length} rows`);
-    for (let i = 0; i < t.length; i++) if (t[i] !== csv[f].t[i]) { bad.push(`${f} t[${i}]`); break; }
-  }
   for (const c of data.charts) {
+    const t = csv[c.file].t;
+    for (let j = 0; j < c.idx.length; j++) {
+      compared++;
+      if (c.x[j] !== t[c.idx[j]]) { bad.push(`${c.id} t[${c.idx[j]}] ${c.x[j]} vs ${t[c.idx[j]]}`); break; }
+    }
     c.series.forEach((s, k) => {
       const col = csv[s.file][s.column];
       if (!col) { bad.push(`${c.id}: no column ${s.column} in ${s.file}`); return; }
@@ -142,7 +142,7 @@ try {
 
   // 3. the time slider moves the model
   if (three.ok) {
-    const non = csv["nonlinear.csv"];
+    const non = csv["nonlinear.csv"] || readCsv("nonlinear.csv");
     const dt = non.t[1] - non.t[0];
     // At rest, and where the body is highest above or below equilibrium (from the CSV).
     let kMax = 0;

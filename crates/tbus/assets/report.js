@@ -146,9 +146,7 @@
   const tEnd = S.t_end_s || 1;
   function makeChart(c, parent) {
     const box = el("div", { class: "chart", "data-chart": c.id }, parent);
-    const t = D.times[c.file];
-    const x = c.idx.map((i) => t[i]);
-    const data = [x].concat(c.y.map((ys) => ys.map((v) => v * c.scale)));
+    const data = [c.x].concat(c.y.map((ys) => ys.map((v) => v * c.scale)));
     const series = [{ label: "t (s)", value: (u, v) => (v == null ? "–" : v.toFixed(4)) }];
     c.series.forEach((s) => series.push({
       label: `${s.model}`, stroke: COLORS[s.model] || "#333", width: 1.25,

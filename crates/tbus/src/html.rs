@@ -15,8 +15,9 @@
 //!   display only: per chart, the time axis is split into [`COLUMNS`] columns and
 //!   each series keeps the samples of its minimum and maximum in every column
 //!   (the union over the chart's series, in time order), so every peak stays
-//!   visible; the full data stay in the CSV files.
-//! * `times`: each file's full time column (s), so `x = times[file][idx]`.
+//!   visible; the full data stay in the CSV files. `x` holds the times (s) of
+//!   the kept samples, so the page's size is bounded by the number of plots
+//!   times [`COLUMNS`], whatever the run's length.
 //! * `scene`: the 29-body model at static equilibrium, from the model itself:
 //!   every body as a box with the principal moments of inertia of its mass
 //!   (edges `a = √(6 (I_yy + I_zz − I_xx) / m)`, …), every two-marker force
@@ -37,7 +38,6 @@
 //! view are drawn), `setTime(t)`, `project(model, body)` (a body's CoM on screen,
 //! CSS pixels) and `interactiveMs`; `tests/browser` uses it.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -54,6 +54,10 @@ pub const COLUMNS: usize = 1000;
 /// Frames of the 3D animation per second of run (at most; fewer when the output
 /// rate is lower).
 pub const FRAME_RATE: f64 = 100.0;
+
+/// At most this many 3D frames (a run longer than 200 s gets a lower frame rate),
+/// so that the page stays small for any run length.
+pub const MAX_FRAMES: usize = 20_000;
 
 const UPLOT_JS: &str = include_str!("../assets/uPlot.iife.min.js");
 const UPLOT_CSS: &str = include_str!("../assets/uPlot.min.css");
@@ -154,6 +158,7 @@ fn chart_json(spec: &ChartSpec, files: &[RunFile<'_>]) -> Value {
     // Series of one chart come from files of one time grid (the study's output times).
     let t = &files[spec.series[0].0].history.t;
     let idx = envelope_indices(t, &cols, COLUMNS);
+    let x: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
     let y: Vec<Vec<f64>> = cols
         .iter()
         .map(|v| {
@@ -178,6 +183,7 @@ fn chart_json(spec: &ChartSpec, files: &[RunFile<'_>]) -> Value {
         "file": files[spec.series[0].0].file,
         "series": series,
         "idx": idx,
+        "x": x,
         "y": y,
     })
 }
@@ -550,13 +556,14 @@ pub fn seven_dof_modes(model: &linear7::Model) -> Vec<SevenShape> {
 }
 
 /// The display frames: every k-th output time so that at most [`FRAME_RATE`]
-/// frames per second remain (indices into the run's rows).
+/// frames per second and [`MAX_FRAMES`] in all remain (indices into the run's rows).
 pub fn frame_indices(t: &[f64]) -> Vec<usize> {
     if t.len() < 2 {
         return (0..t.len()).collect();
     }
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    let step = ((1.0 / FRAME_RATE) / dt).floor().max(1.0) as usize;
+    let step =
+        (((1.0 / FRAME_RATE) / dt).floor().max(1.0) as usize).max(t.len().div_ceil(MAX_FRAMES));
     (0..t.len()).step_by(step).collect()
 }
 
@@ -595,17 +602,12 @@ fn motion(files: &[RunFile<'_>], frames: &[usize]) -> Value {
 pub fn page(report: &Value, files: &[RunFile<'_>], extras: &Extras) -> String {
     let specs = chart_specs(files);
     let charts: Vec<Value> = specs.iter().map(|s| chart_json(s, files)).collect();
-    let mut times = BTreeMap::new();
-    for f in files {
-        times.insert(f.file, &f.history.t);
-    }
     let frames = files
         .first()
         .map(|f| frame_indices(&f.history.t))
         .unwrap_or_default();
     let data = json!({
         "report": report,
-        "times": times,
         "charts": charts,
         "motion": motion(files, &frames),
         "scene": extras.scene,
