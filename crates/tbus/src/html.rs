@@ -419,7 +419,7 @@ pub struct SevenShape {
 /// The 29-body model's damped modes about static equilibrium (free spins, i.e.
 /// coordinates without stiffness or damping, left out; rigid-body modes below
 /// 1e-3 Hz left out, as `trolleybus::Trolleybus::modes` does), each projected
-/// onto the seven coordinates by the Jacobian of [`seven_of`] (central
+/// onto the seven coordinates by the Jacobian of `seven_of` (central
 /// differences, step 1e-6 m or rad: truncation ~1e-12, rounding ~1e-10).
 pub fn body_modes_on_seven(tb: &trolleybus::Trolleybus) -> Result<Vec<SevenShape>> {
     let err = |e: mbs::MbsError| CliError::Model {
