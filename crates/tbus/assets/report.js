@@ -54,7 +54,8 @@
   el("div", { class: "note", text:
     "Each body moves with the part it hangs from (car body: φ, θ, z; front half axles: " +
     "z1, z2; rear axle: z3, φ3), from the seven coordinates of the run. Red tyre: off " +
-    "the road. Lines: air springs, dampers, bushings; magenta dot: the sprung CoG." }, controls);
+    "the road. Green lines: air springs; orange: bushings (rod ends, damper top eyes); " +
+    "black dots: joints; magenta dot: the sprung CoG. Drag to orbit, wheel to zoom." }, controls);
 
   // ---- modes table ----
   const modesBox = el("div", {}, app);
@@ -231,7 +232,7 @@
     const cx = cb.p[0];
     const camera = new THREE.PerspectiveCamera(35, 900 / 480, 0.1, 200);
     camera.up.set(0, 0, 1);
-    camera.position.set(cx - 5, 17, 6);
+    camera.position.set(cx - 3, 12.5, 4.2);
     const orbit = new THREE.OrbitControls(camera, canvas);
     orbit.target.set(cx, 0, 0.8);
     orbit.update();
@@ -279,11 +280,23 @@
     }
     const main = rig(false), ghost = rig(true);
     // Force elements: lines whose ends follow their carriers.
-    const lineMat = new THREE.LineBasicMaterial({ color: 0x0a9d32 });
+    const lineMats = {
+      air_spring: new THREE.LineBasicMaterial({ color: 0x0a9d32 }),
+      bushing: new THREE.LineBasicMaterial({ color: 0xd0602a }),
+    };
+    const otherMat = new THREE.LineBasicMaterial({ color: 0x7a3db8 });
+    // Joints: dots at their points, moving with the child's carrier.
+    const jointMat = new THREE.MeshBasicMaterial({ color: 0x111111 });
+    for (const j of sc.joints || []) {
+      const m = new THREE.Mesh(new THREE.SphereGeometry(0.035, 8, 6), jointMat);
+      const pv = pivots[j.carrier];
+      m.position.set(j.p[0] - pv[0], j.p[1] - pv[1], j.p[2] - pv[2]);
+      main.g[j.carrier].add(m);
+    }
     const elems = sc.elements.map((e) => {
       const geo = new THREE.BufferGeometry();
       geo.setAttribute("position", new THREE.Float32BufferAttribute(new Float32Array(6), 3));
-      const line = new THREE.Line(geo, lineMat);
+      const line = new THREE.Line(geo, lineMats[e.kind] || otherMat);
       scene.add(line);
       return { e, line };
     });

@@ -22,7 +22,8 @@
 //!   every body as a box with the principal moments of inertia of its mass
 //!   (edges `a = √(6 (I_yy + I_zz − I_xx) / m)`, …), every two-marker force
 //!   element (air springs, dampers, bushings) and every tyre as a line between
-//!   its markers, and the road height under each tyre track.
+//!   its markers, every joint as a dot at its point, and the road height under
+//!   each tyre track.
 //! * `motion`: the paper's seven coordinates of both models and the tyres'
 //!   contact flags at the display frames. The 3D view moves each body with the
 //!   carrier it hangs from in the tree (car body: φ, θ, z about the sprung CoG;
@@ -355,11 +356,24 @@ pub fn scene(
         let h: Vec<f64> = frames.iter().map(|&s| passage.excitation(i, s).h).collect();
         roads.push(json!({ "name": t.name, "offset": t.offset, "y": t.y, "h": h }));
     }
+    // Joints at their points (vehicle frame, design position), on the child's carrier.
+    let joints: Vec<Value> = topo
+        .joints
+        .iter()
+        .map(|j| {
+            json!({
+                "child": j.child, "kind": j.kind.name(),
+                "carrier": carrier_of(topo, &j.child),
+                "p": [j.point.x, j.point.y, j.point.z],
+            })
+        })
+        .collect();
     let sprung = tb.sprung_cog();
     let mut pivot = |body: &str, m: &str| sys.marker_position(body, Some(m), &y0).ok();
     Ok(json!({
         "bodies": bodies,
         "elements": elements,
+        "joints": joints,
         "tyres": tyres,
         "roads": roads,
         "speed": passage.motion().state(0.0).1,
