@@ -7,7 +7,8 @@
 //      of the magenta probe's pixels) matches the position computed from z in
 //      nonlinear.csv (read here, not from the page) to PIXEL_TOL;
 //   4. the page's embedded data equal the CSV values at every kept sample;
-//   5. a click on a mode row animates the model;
+//   5. a click on a mode row animates the model; a tyre off the road (by
+//      nonlinear_ride.csv) is drawn red; zooming one plot zooms all;
 //   6. time to interactive (navigation start to window.__tbus.ready) ≤ TTI_MS.
 // Usage: node check-report.mjs RUN_DIR [--screenshots DIR]
 // Exit status 0 when every check passes, 1 otherwise; one line per check.
@@ -197,6 +198,36 @@ try {
       const err = got ? Math.hypot(got[0] - want[0], got[1] - want[1]) : Infinity;
       check(`sprung CoG on screen at t = ${s.t.toFixed(3)} s where nonlinear.csv's z = ${(z * 1e3).toFixed(2)} mm puts it`,
         err <= PIXEL_TOL, got ? `rendered (${got[0].toFixed(1)}, ${got[1].toFixed(1)}), expected (${want[0].toFixed(1)}, ${want[1].toFixed(1)}), ${err.toFixed(2)} px` : "probe not found");
+    }
+    // Tyres off the road turn red: at a frame where nonlinear_ride.csv says a
+    // tyre is in the air, red pixels appear; at rest there are none.
+    const ride = readCsv("nonlinear_ride.csv");
+    const contactCols = Object.keys(ride).filter((n) => n.endsWith("_contact"));
+    const mt = data.motion.t;
+    let offT = null, offTyre = null;
+    for (const t of mt) {
+      const row = Math.round(t / dt);
+      const c = contactCols.find((n) => ride[n][row] < 0.5);
+      if (c) { offT = t; offTyre = c; break; }
+    }
+    const red = async (t) => page.evaluate((t) => {
+      window.__tbus.setTime(t);
+      const src = document.getElementById("canvas3d");
+      const c = document.createElement("canvas");
+      c.width = src.width; c.height = src.height;
+      const g = c.getContext("2d");
+      g.drawImage(src, 0, 0);
+      const d = g.getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i] > 150 && d[i + 1] < 70 && d[i + 2] < 70) n++;
+      return n;
+    }, t);
+    if (offT === null) {
+      check("tyres off the road are red", true, "no tyre leaves the road in this run");
+    } else {
+      const [r0, r1] = [await red(0), await red(offT)];
+      check(`a tyre off the road is red (${offTyre.replace("_contact", "")} at t = ${offT.toFixed(3)} s)`,
+        r0 === 0 && r1 > 50, `${r0} red px at rest, ${r1} then`);
     }
     // 5. a mode row animates the model
     const moving = await page.evaluate(async () => {
