@@ -271,6 +271,19 @@ fn carrier_of(topology: &trolleybus::topology::Topology, body: &str) -> &'static
     }
 }
 
+/// Edges (m) of the uniform box of mass `m` (kg) with the principal moments
+/// `i` = [I_xx, I_yy, I_zz] (kg·m², about its centre): from I_xx = m (b² + c²)/12
+/// and its two companions, a = √(6 (I_yy + I_zz − I_xx) / m) and so on; at least
+/// 2 cm, so that thin rods stay visible.
+pub fn box_edges(m: f64, i: [f64; 3]) -> [f64; 3] {
+    let edge = |a: f64, b: f64, c: f64| (6.0 * (b + c - a) / m).max(0.0).sqrt().max(0.02);
+    [
+        edge(i[0], i[1], i[2]),
+        edge(i[1], i[0], i[2]),
+        edge(i[2], i[0], i[1]),
+    ]
+}
+
 /// The 29-body model at static equilibrium and the road under each tyre track
 /// at `frames` (s), as the page's `scene` block.
 pub fn scene(
@@ -291,16 +304,12 @@ pub fn scene(
             continue;
         };
         let i = [bs.inertia[0][0], bs.inertia[1][1], bs.inertia[2][2]];
-        let m = bs.mass;
-        // Box of uniform density with these principal moments; 2 cm at least so
-        // thin rods stay visible.
-        let edge = |a: f64, b: f64, c: f64| (6.0 * (b + c - a) / m).max(0.0).sqrt().max(0.02);
         bodies.push(json!({
             "name": name,
             "carrier": carrier_of(topo, name),
             "p": com[b],
-            "size": [edge(i[0], i[1], i[2]), edge(i[1], i[0], i[2]), edge(i[2], i[0], i[1])],
-            "mass": m,
+            "size": box_edges(bs.mass, i),
+            "mass": bs.mass,
         }));
     }
     let carrier = |body: &str| {
@@ -931,6 +940,60 @@ mod tests {
         let inner = &text[2..text.len() - 2];
         for (t, w) in inner.split(',').zip(&want) {
             assert_eq!(t.parse::<f64>().unwrap().to_bits(), w.to_bits(), "{t}");
+        }
+    }
+
+    #[test]
+    fn a_box_is_recovered_from_its_moments_of_inertia() {
+        // A 2 × 0.5 × 0.3 m box of 120 kg: I = m (b² + c²) / 12 per axis.
+        let (m, a, b, c) = (120.0, 2.0, 0.5, 0.3);
+        let i = [
+            m * (b * b + c * c) / 12.0,
+            m * (a * a + c * c) / 12.0,
+            m * (a * a + b * b) / 12.0,
+        ];
+        let e = box_edges(m, i);
+        // Rounding only: the square root of a difference of ~10 kg·m² values.
+        for (got, want) in e.iter().zip([a, b, c]) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        // A thin rod (b, c → 0) is drawn 2 cm thick.
+        let rod = box_edges(3.0, [1e-9, 0.25, 0.25]);
+        assert!((rod[1] - 0.02).abs() < 1e-15 && (rod[0] - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_body_modes_of_both_models_match_by_shape() {
+        // The 7-DOF parameters are derived from the 29-body data by lumping, so
+        // the sprung-mass modes (roll, pitch, bounce) must find their 29-body
+        // counterparts with nearly the same shape: MAC ≥ 0.95 (the lumping moves
+        // the shapes by a few per cent: 0.99 on the default vehicle) and the same
+        // dominant coordinate; unmatched 29-body modes are local ones.
+        let data = trolleybus::VehicleData::skoda_21tr().unwrap();
+        let params = trolleybus::derive_7dof(&data).unwrap();
+        let lin = linear7::Model::new(&params).unwrap();
+        let tb = trolleybus::Trolleybus::build(&data, trolleybus::Variant::Nonlinear).unwrap();
+        let seven = seven_dof_modes(&lin);
+        let body = body_modes_on_seven(&tb).unwrap();
+        let pairs = crate::report::match_modes(
+            &seven
+                .iter()
+                .map(|m| (m.shape, m.overdamped))
+                .collect::<Vec<_>>(),
+            &body
+                .iter()
+                .map(|m| (m.shape, m.visibility, m.overdamped))
+                .collect::<Vec<_>>(),
+            &lever_arms(&tb),
+        );
+        let named: Vec<_> = crate::models::trolleybus_modes(&tb).unwrap();
+        assert_eq!(named.len(), body.len());
+        for coord in ["phi", "theta", "z"] {
+            let i = seven.iter().position(|m| m.row.dominant == coord).unwrap();
+            let p = pairs.iter().find(|p| p.linear == Some(i)).unwrap();
+            let j = p.nonlinear.unwrap();
+            assert!(p.mac.unwrap() >= 0.95, "{coord}: MAC {:?}", p.mac);
+            assert_eq!(named[j].dominant, coord);
         }
     }
 }
