@@ -9,7 +9,8 @@
 //   4. the page's embedded data equal the CSV values at every kept sample;
 //   5. a click on a mode row animates the model; a tyre off the road (by
 //      nonlinear_ride.csv) is drawn red; zooming one plot zooms all;
-//   6. time to interactive (navigation start to window.__tbus.ready) ≤ TTI_MS.
+//   6. time to interactive (navigation start to window.__tbus.ready: the 3D
+//      view and figures 6–9 drawn; the other plots build on scrolling) ≤ TTI_MS.
 // Usage: node check-report.mjs RUN_DIR [--screenshots DIR]
 // Exit status 0 when every check passes, 1 otherwise; one line per check.
 import { chromium } from "playwright-core";
@@ -81,7 +82,7 @@ try {
   await page.goto(pathToFileURL(html).href, { waitUntil: "load", timeout: 60000 });
   await page.waitForFunction(() => window.__tbus && window.__tbus.ready, null, { timeout: 30000 });
   const [tti, script] = await page.evaluate(() => [window.__tbus.readyAt, window.__tbus.scriptMs]);
-  console.log(`browser: time to interactive ${tti.toFixed(0)} ms (navigation start to all plots and the 3D view drawn; the page's script ${script.toFixed(0)} ms of it)`);
+  console.log(`browser: time to interactive ${tti.toFixed(0)} ms (navigation start to the 3D view and figures 6–9 drawn and every control live; the other plots build as they scroll into view; the page's script ${script.toFixed(0)} ms of it)`);
   check(`time to interactive ≤ ${TTI_MS} ms`, tti <= TTI_MS, `${tti.toFixed(0)} ms`);
   check("no network requests", requests.length === 0, requests.slice(0, 3).join(", "));
   const three = await page.evaluate(() => ({ ok: window.__tbus.three.ok, reason: window.__tbus.three.reason }));
@@ -92,7 +93,8 @@ try {
     const out = [];
     for (const c of window.__tbus.charts) {
       c.box.scrollIntoView();
-      const cv = c.canvas;
+      const cv = c.canvas; // builds a plot not built yet
+      await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
       const d = cv.getContext("2d").getImageData(0, 0, cv.width, cv.height).data;
       let n = 0;
       for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && !(d[i] > 245 && d[i + 1] > 245 && d[i + 2] > 245)) n++;
@@ -104,11 +106,14 @@ try {
   check(`every plot canvas non-blank (${ink.total} plots)`, ink.total > 0 && ink.blank.length === 0, ink.blank.join(", "));
 
   // Zooming one plot's time axis zooms every plot's (linked axes).
-  const linked = await page.evaluate(async () => {
-    const cs = window.__tbus.charts;
+  await page.evaluate(() => {
+    const cs = window.__tbus.charts.filter((c) => c.u.scales.x.distr !== 3);
     cs[cs.length - 1].u.setScale("x", { min: 2, max: 3 });
-    // uPlot commits scale changes in a microtask; let them land.
-    await new Promise((r) => setTimeout(r, 50));
+  });
+  // uPlot commits scale changes asynchronously; let them land.
+  await page.waitForTimeout(100);
+  const linked = await page.evaluate(() => {
+    const cs = window.__tbus.charts.filter((c) => c.u.scales.x.distr !== 3);
     const off = cs.filter((c) => Math.abs(c.u.scales.x.min - 2) > 1e-9 || Math.abs(c.u.scales.x.max - 3) > 1e-9);
     cs[0].u.setScale("x", { min: cs[0].u.data[0][0], max: cs[0].u.data[0][cs[0].u.data[0].length - 1] });
     return off.map((c) => c.id);
@@ -120,10 +125,12 @@ try {
   // so the parsed numbers are identical: exact comparison is the property.
   const data = await page.evaluate(() => window.__tbus.data);
   const csv = {};
-  for (const c of data.charts) for (const s of c.series) if (!csv[s.file]) csv[s.file] = readCsv(s.file);
+  // Time plots carry CSV samples; the PSD plots are derived (tbus psd writes them).
+  const timeCharts = data.charts.filter((c) => c.group !== "psd");
+  for (const c of timeCharts) for (const s of c.series) if (!csv[s.file]) csv[s.file] = readCsv(s.file);
   let compared = 0;
   const bad = [];
-  for (const c of data.charts) {
+  for (const c of timeCharts) {
     const t = csv[c.file].t;
     for (let j = 0; j < c.idx.length; j++) {
       compared++;
@@ -230,28 +237,32 @@ try {
         r0 === 0 && r1 > 50, `${r0} red px at rest, ${r1} then`);
     }
     // 5. a mode row animates the model
-    const moving = await page.evaluate(async () => {
+    const snap = () => page.evaluate(() => {
+      const src = document.getElementById("canvas3d");
+      const c = document.createElement("canvas");
+      c.width = src.width; c.height = src.height;
+      const g = c.getContext("2d");
+      g.drawImage(src, 0, 0);
+      (window.__tbus.snaps = window.__tbus.snaps || []).push(g.getImageData(0, 0, c.width, c.height).data);
+    });
+    const hasRows = await page.evaluate(() => {
       const row = document.querySelector("#modes tr.row");
-      if (!row) return { ok: false, why: "no mode rows" };
-      row.click();
-      const snap = () => {
-        const src = document.getElementById("canvas3d");
-        const c = document.createElement("canvas");
-        c.width = src.width; c.height = src.height;
-        const g = c.getContext("2d");
-        g.drawImage(src, 0, 0);
-        return g.getImageData(0, 0, c.width, c.height).data;
-      };
-      await new Promise((r) => setTimeout(r, 200));
-      const p = snap();
-      await new Promise((r) => setTimeout(r, 500));
-      const q = snap();
+      if (row) row.click();
+      return !!row;
+    });
+    await page.waitForTimeout(200);
+    await snap();
+    await page.waitForTimeout(500);
+    await snap();
+    const moving = await page.evaluate((hasRows) => {
+      if (!hasRows) return { ok: false, why: "no mode rows" };
+      const [p, q] = window.__tbus.snaps.slice(-2);
       let n = 0;
       for (let i = 0; i < p.length; i += 4) if (Math.abs(p[i] - q[i]) + Math.abs(p[i + 1] - q[i + 1]) + Math.abs(p[i + 2] - q[i + 2]) > 30) n++;
       const running = window.__tbus.three.modeRunning();
-      row.click();
+      document.querySelector("#modes tr.row").click();
       return { ok: running && n > 200, why: `${n} px changed, running ${running}` };
-    });
+    }, hasRows);
     check("a click on a mode row animates the model", moving.ok, moving.why);
   }
   // 1. console errors, over everything above

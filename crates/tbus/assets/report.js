@@ -98,10 +98,14 @@
     ctx.stroke();
     ctx.restore();
   }
+  // The time range every time plot shows (null: the whole run); plots created
+  // later (lazily, on scrolling) start with it.
+  let xRange = null;
   function syncX(src, min, max) {
     if (syncing) return;
     syncing = true;
-    for (const c of charts) if (c.u !== src) c.u.setScale("x", { min, max });
+    xRange = { min, max };
+    for (const c of charts) if (c.u && c.u !== src && c.chart.group !== "psd") c.u.setScale("x", { min, max });
     syncing = false;
   }
   function wheelPan(u) {
@@ -145,10 +149,24 @@
     }
   }
   const tEnd = S.t_end_s || 1;
-  function makeChart(c, parent) {
+  // A plot is a placeholder until it comes near the viewport (or the test hook
+  // asks for it): building ~60 uPlot instances up front would cost the page its
+  // 2 s time to interactive.
+  function makeChart(c, parent, eager) {
     const box = el("div", { class: "chart", "data-chart": c.id }, parent);
-    const data = [c.x].concat(c.y.map((ys) => ys.map((v) => v * c.scale)));
-    const series = [{ label: "t (s)", value: (u, v) => (v == null ? "–" : v.toFixed(4)) }];
+    const rec = { id: c.id, u: null, box, chart: c };
+    rec.build = () => { if (!rec.u) buildChart(rec); return rec.u; };
+    charts.push(rec);
+    hook.charts.push({ id: c.id, box, get u() { return rec.build(); }, get canvas() { return rec.build().ctx.canvas; } });
+    if (eager) rec.build();
+    return rec;
+  }
+  function buildChart(rec) {
+    const c = rec.chart, box = rec.box;
+    const psd = c.group === "psd";
+    // A log axis has no place for zero: a PSD value ≤ 0 is left out.
+    const data = [c.x].concat(c.y.map((ys) => ys.map((v) => (psd && !(v > 0) ? null : v * c.scale))));
+    const series = [{ label: psd ? "f (Hz)" : "t (s)", value: (u, v) => (v == null ? "–" : v.toFixed(psd ? 2 : 4)) }];
     c.series.forEach((s) => series.push({
       label: `${s.model}`, stroke: COLORS[s.model] || "#333", width: 1.25,
       dash: s.model === "nonlinear" && c.series.length > 1 ? [6, 3] : undefined,
@@ -159,15 +177,18 @@
     const w = Math.max(380, box.clientWidth || 440);
     const opts = {
       title: c.title, width: w, height: 220,
-      scales: {
+      scales: psd ? {
+        x: { time: false, distr: 3 },
+        y: { distr: 3 },
+      } : {
         x: { time: false, range: (u, mn, mx) => [mn, mx] },
         y: yr ? { range: [yr[0] - pad, yr[1] + pad] } : { auto: true },
       },
       series,
-      axes: [{ label: "t (s)", size: 36 }, { label: c.display_unit, size: 60 }],
-      cursor: { sync: { key: "tbus-t" }, drag: { x: true, y: false }, points: { show: false } },
+      axes: [{ label: psd ? "f (Hz)" : "t (s)", size: 36 }, { label: c.display_unit, size: 60 }],
+      cursor: { sync: { key: psd ? "tbus-f" : "tbus-t" }, drag: { x: true, y: false }, points: { show: false } },
       legend: { live: true },
-      hooks: {
+      hooks: psd ? {} : {
         drawClear: [bandsHook],
         draw: [timeMarkerHook],
         setScale: [(u, key) => { if (key === "x") syncX(u, u.scales.x.min, u.scales.x.max); }],
@@ -178,18 +199,19 @@
       },
     };
     const u = new uPlot(opts, data, box);
+    rec.u = u;
     wheelPan(u);
-    const rec = { id: c.id, u, box, chart: c };
-    charts.push(rec);
-    hook.charts.push({ id: c.id, canvas: u.ctx.canvas, box, u });
-    return rec;
+    if (!psd && xRange) { syncing = true; u.setScale("x", xRange); syncing = false; }
   }
   el("h2", { text: "The paper's figures 6–9: linear (left) and nonlinear (right), same scales" }, app);
   const paper = el("div", { class: "grid2" }, app);
-  for (const c of D.charts.filter((c) => c.group === "paper")) makeChart(c, paper);
+  for (const c of D.charts.filter((c) => c.group === "paper")) makeChart(c, paper, true);
   el("h2", { text: "Every output channel, both models overlaid (linear solid, nonlinear dashed)" }, app);
   const chBox = el("div", { class: "grid3" }, app);
   for (const c of D.charts.filter((c) => c.group === "channels")) makeChart(c, chBox);
+  el("h2", { text: "Power spectral densities (Welch, Hann, 50 % overlap; log scales)" }, app);
+  const psdBox = el("div", { class: "grid3" }, app);
+  for (const c of D.charts.filter((c) => c.group === "psd")) makeChart(c, psdBox);
 
   // Charts redraw their time marker when visible only (a full redraw of every
   // chart per animation frame would cost more than the frame).
@@ -197,11 +219,11 @@
   const io = new IntersectionObserver((es) => {
     for (const e of es) {
       const r = charts.find((c) => c.box === e.target);
-      if (e.isIntersecting) visible.add(r); else visible.delete(r);
+      if (e.isIntersecting) { r.build(); visible.add(r); } else visible.delete(r);
     }
-  });
+  }, { rootMargin: "600px 0px" });
   for (const c of charts) io.observe(c.box);
-  function redrawMarkers() { for (const c of visible) c.u.redraw(false, false); }
+  function redrawMarkers() { for (const c of visible) if (c.u) c.u.redraw(false, false); }
 
   // ---- 3D ----
   const M = D.motion || { t: [] };

@@ -34,10 +34,18 @@
 //!   projected onto the seven coordinates, and the match by shape
 //!   ([`crate::report::match_modes`]).
 //!
+//! * PSD plots (`group: "psd"`) of every channel but the contact flags, both
+//!   models, computed here (`ride::welch`) — derived data, not in any CSV.
+//!
+//! Figures 6–9 are drawn at load; the other plots when they come near the
+//! viewport, which keeps the page interactive within 2 s.
+//!
 //! ## Test hook
-//! `window.__tbus` exposes the data, `ready` (true once every chart and the 3D
-//! view are drawn), `setTime(t)`, `project(model, body)` (a body's CoM on screen,
-//! CSS pixels) and `interactiveMs`; `tests/browser` uses it.
+//! `window.__tbus` exposes the data, `ready` and `readyAt` (ms after navigation
+//! start: figures 6–9 and the 3D view drawn, every control live), `charts` (each
+//! with its uPlot `u` and `canvas`, built on first access), `setTime(t)`,
+//! `frameTime()` and `three.toCanvas([x, y, z])` (a world point, m, in the 3D
+//! canvas's pixels); `tests/browser` uses it.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -240,6 +248,78 @@ fn chart_specs(files: &[RunFile<'_>]) -> Vec<ChartSpec> {
                 series,
                 shared_y: None,
             });
+        }
+    }
+    out
+}
+
+/// Highest frequency of the PSD plots (Hz): the vehicle's modes of interest lie
+/// below 20 Hz, the rods' above 100 Hz.
+pub const PSD_MAX_HZ: f64 = 50.0;
+
+/// Welch PSD plots (`group: "psd"`, x in Hz, log scales) of every channel but the
+/// contact flags, both models overlaid: `ride::welch`, Hann window, segments of
+/// the largest power of two with at least four in the record (as `tbus psd`),
+/// 50 % overlap, up to [`PSD_MAX_HZ`]. Derived data: not in any CSV (`tbus psd`
+/// writes them).
+fn psd_charts(files: &[RunFile<'_>]) -> Vec<Value> {
+    let mut out = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    for f in files {
+        for c in &f.history.names {
+            if c.ends_with("_contact") || !seen.insert(c.clone()) {
+                continue;
+            }
+            let mut series = Vec::new();
+            let mut x: Option<Vec<f64>> = None;
+            let mut ys = Vec::new();
+            for model in ["linear", "nonlinear"] {
+                let Some(g) = files
+                    .iter()
+                    .find(|g| g.model == model && g.history.column(c).is_some())
+                else {
+                    continue;
+                };
+                let h = g.history;
+                let Ok(fs) = ride::rate_from_times(&h.t) else {
+                    continue;
+                };
+                let mut seg = 2;
+                while seg * 2 * 4 <= h.len() {
+                    seg *= 2;
+                }
+                if seg > h.len() {
+                    continue;
+                }
+                let Ok(p) = ride::welch(
+                    h.column(c).unwrap_or(&[]),
+                    fs,
+                    &ride::WelchOptions::new(seg),
+                ) else {
+                    continue;
+                };
+                // f = 0 has no place on a log axis.
+                let keep: Vec<usize> = (1..p.frequency.len())
+                    .filter(|&k| p.frequency[k] <= PSD_MAX_HZ)
+                    .collect();
+                if x.is_none() {
+                    x = Some(keep.iter().map(|&k| p.frequency[k]).collect());
+                }
+                ys.push(keep.iter().map(|&k| p.density[k]).collect::<Vec<f64>>());
+                series.push(json!({ "file": g.file, "model": model, "column": c }));
+            }
+            let Some(x) = x else { continue };
+            if ys.iter().any(|y| y.len() != x.len()) {
+                continue;
+            }
+            let (unit, scale, du) = unit_of(c);
+            out.push(json!({
+                "id": format!("psd_{c}"), "group": "psd",
+                "title": format!("PSD of {c}"),
+                "unit": format!("({unit})²/Hz"), "scale": scale * scale,
+                "display_unit": format!("({du})²/Hz"),
+                "series": series, "x": x, "y": ys,
+            }));
         }
     }
     out
@@ -624,7 +704,8 @@ fn motion(files: &[RunFile<'_>], frames: &[usize]) -> Value {
 /// CSV histories (same output times), `extras` the 3D scene and mode shapes.
 pub fn page(report: &Value, files: &[RunFile<'_>], extras: &Extras) -> String {
     let specs = chart_specs(files);
-    let charts: Vec<Value> = specs.iter().map(|s| chart_json(s, files)).collect();
+    let mut charts: Vec<Value> = specs.iter().map(|s| chart_json(s, files)).collect();
+    charts.extend(psd_charts(files));
     let frames = files
         .first()
         .map(|f| frame_indices(&f.history.t))
