@@ -158,7 +158,36 @@ fn unit_of(name: &str) -> (&'static str, f64, &'static str) {
     }
 }
 
-fn chart_json(spec: &ChartSpec, files: &[RunFile<'_>]) -> Value {
+/// One series of a plot: where its values come from.
+#[derive(serde::Serialize)]
+struct SeriesRef<'a> {
+    file: &'a str,
+    model: &'a str,
+    column: String,
+}
+
+/// One plot as the page reads it (serialised straight to JSON text: building a
+/// `serde_json::Value` of ~10⁵ numbers first would double the page's cost).
+#[derive(serde::Serialize)]
+struct ChartData<'a> {
+    id: String,
+    group: &'static str,
+    title: String,
+    unit: String,
+    scale: f64,
+    display_unit: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shared_y: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    file: Option<&'a str>,
+    series: Vec<SeriesRef<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    idx: Option<Vec<usize>>,
+    x: Vec<f64>,
+    y: Vec<Vec<f64>>,
+}
+
+fn chart_json<'a>(spec: &ChartSpec, files: &[RunFile<'a>]) -> ChartData<'a> {
     let cols: Vec<&[f64]> = spec
         .series
         .iter()
@@ -176,25 +205,29 @@ fn chart_json(spec: &ChartSpec, files: &[RunFile<'_>]) -> Value {
                 .collect()
         })
         .collect();
-    let series: Vec<Value> = spec
+    let series = spec
         .series
         .iter()
-        .map(|(f, c)| json!({ "file": files[*f].file, "model": files[*f].model, "column": c }))
+        .map(|(f, c)| SeriesRef {
+            file: files[*f].file,
+            model: files[*f].model,
+            column: c.clone(),
+        })
         .collect();
-    json!({
-        "id": spec.id,
-        "group": spec.group,
-        "title": spec.title,
-        "unit": spec.unit,
-        "scale": spec.scale,
-        "display_unit": spec.display_unit,
-        "shared_y": spec.shared_y,
-        "file": files[spec.series[0].0].file,
-        "series": series,
-        "idx": idx,
-        "x": x,
-        "y": y,
-    })
+    ChartData {
+        id: spec.id.clone(),
+        group: spec.group,
+        title: spec.title.clone(),
+        unit: spec.unit.clone(),
+        scale: spec.scale,
+        display_unit: spec.display_unit.clone(),
+        shared_y: spec.shared_y.clone(),
+        file: Some(files[spec.series[0].0].file),
+        series,
+        idx: Some(idx),
+        x,
+        y,
+    }
 }
 
 /// Every chart of a run: the paper's figures 6–9 (linear and nonlinear side by
@@ -262,7 +295,7 @@ pub const PSD_MAX_HZ: f64 = 50.0;
 /// the largest power of two with at least four in the record (as `tbus psd`),
 /// 50 % overlap, up to [`PSD_MAX_HZ`]. Derived data: not in any CSV (`tbus psd`
 /// writes them).
-fn psd_charts(files: &[RunFile<'_>]) -> Vec<Value> {
+fn psd_charts<'a>(files: &[RunFile<'a>]) -> Vec<ChartData<'a>> {
     let mut out = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for f in files {
@@ -306,20 +339,31 @@ fn psd_charts(files: &[RunFile<'_>]) -> Vec<Value> {
                     x = Some(keep.iter().map(|&k| p.frequency[k]).collect());
                 }
                 ys.push(keep.iter().map(|&k| p.density[k]).collect::<Vec<f64>>());
-                series.push(json!({ "file": g.file, "model": model, "column": c }));
+                series.push(SeriesRef {
+                    file: g.file,
+                    model,
+                    column: c.clone(),
+                });
             }
             let Some(x) = x else { continue };
             if ys.iter().any(|y| y.len() != x.len()) {
                 continue;
             }
             let (unit, scale, du) = unit_of(c);
-            out.push(json!({
-                "id": format!("psd_{c}"), "group": "psd",
-                "title": format!("PSD of {c}"),
-                "unit": format!("({unit})²/Hz"), "scale": scale * scale,
-                "display_unit": format!("({du})²/Hz"),
-                "series": series, "x": x, "y": ys,
-            }));
+            out.push(ChartData {
+                id: format!("psd_{c}"),
+                group: "psd",
+                title: format!("PSD of {c}"),
+                unit: format!("({unit})²/Hz"),
+                scale: scale * scale,
+                display_unit: format!("({du})²/Hz"),
+                shared_y: None,
+                file: None,
+                series,
+                idx: None,
+                x,
+                y: ys,
+            });
         }
     }
     out
@@ -703,22 +747,43 @@ fn motion(files: &[RunFile<'_>], frames: &[usize]) -> Value {
 /// The page for a run: `report` is the run's `report.json` value, `files` its
 /// CSV histories (same output times), `extras` the 3D scene and mode shapes.
 pub fn page(report: &Value, files: &[RunFile<'_>], extras: &Extras) -> String {
+    use rayon::prelude::*;
+    #[derive(serde::Serialize)]
+    struct PageData<'a> {
+        report: &'a Value,
+        charts: Vec<ChartData<'a>>,
+        motion: Value,
+        scene: &'a Option<Value>,
+        modes: &'a Option<Value>,
+    }
     let specs = chart_specs(files);
-    let mut charts: Vec<Value> = specs.iter().map(|s| chart_json(s, files)).collect();
-    charts.extend(psd_charts(files));
+    // The plots are independent: built on every core the caller leaves free.
+    let (mut charts, psd) = rayon::join(
+        || {
+            specs
+                .par_iter()
+                .map(|s| chart_json(s, files))
+                .collect::<Vec<_>>()
+        },
+        || psd_charts(files),
+    );
+    charts.extend(psd);
     let frames = files
         .first()
         .map(|f| frame_indices(&f.history.t))
         .unwrap_or_default();
-    let data = json!({
-        "report": report,
-        "charts": charts,
-        "motion": motion(files, &frames),
-        "scene": extras.scene,
-        "modes": extras.modes,
-    });
-    // `</` inside a JSON string would end the script element early.
-    let data = data.to_string().replace("</", "<\\/");
+    let data = PageData {
+        report,
+        charts,
+        motion: motion(files, &frames),
+        scene: &extras.scene,
+        modes: &extras.modes,
+    };
+    // Serialising plain data cannot fail; `</` inside a JSON string would end
+    // the script element early.
+    let data = serde_json::to_string(&data)
+        .unwrap_or_else(|_| "{}".into())
+        .replace("</", "<\\/");
     let title = "ŠKODA 21 Tr: linear 7-DOF vs nonlinear 29-body model";
     let mut s = String::with_capacity(data.len() + THREE_JS.len() + 200_000);
     let _ = write!(
