@@ -185,7 +185,10 @@
         y: yr ? { range: [yr[0] - pad, yr[1] + pad] } : { auto: true },
       },
       series,
-      axes: [{ label: psd ? "f (Hz)" : "t (s)", size: 36 }, { label: c.display_unit, size: 60 }],
+      axes: [{ label: psd ? "f (Hz)" : "t (s)", size: 36 },
+        // Log axes span decades: powers of ten in exponent form.
+        psd ? { label: c.display_unit, size: 60, values: (u, vs) => vs.map((v) => (v == null ? "" : v.toExponential(0))) }
+          : { label: c.display_unit, size: 60 }],
       cursor: { sync: { key: psd ? "tbus-f" : "tbus-t" }, drag: { x: true, y: false }, points: { show: false } },
       legend: { live: true },
       hooks: psd ? {} : {
