@@ -5,7 +5,9 @@
 //! the ŠKODA VÝZKUM test track, 40 km/h — with the linear analytical 7-DOF model
 //! (`linear7`) and the nonlinear 29-body model (`trolleybus` on `mbs`), and writes
 //! CSV histories, SVG plots in the layout of the paper's figures 6–9, and
-//! `report.md`/`report.json` with the paper's conclusions recomputed.
+//! `report.md`/`report.json` with the paper's conclusions recomputed, and
+//! `report.html`, one self-contained page with interactive plots of every channel
+//! and the 29-body model moving in 3D (`html`; `tbus report RUN_DIR` rebuilds it).
 //!
 //! Every failure prints one line `tbus: error: …` on stderr and exits with status 1,
 //! the argument parser's errors included; an interrupt (SIGINT, SIGTERM, SIGHUP)
@@ -32,6 +34,8 @@ pub mod error;
 pub mod fuzz;
 #[doc(hidden)]
 pub mod history;
+#[doc(hidden)]
+pub mod html;
 #[doc(hidden)]
 pub mod inputs;
 #[doc(hidden)]
@@ -79,6 +83,14 @@ pub fn run(cli: Cli) -> Result<String> {
         }
         (Some(c), None) => c,
     };
+    let report_out = match &command {
+        Command::Report(a) => Some(
+            a.out
+                .clone()
+                .unwrap_or_else(|| a.run_dir.join("report.html")),
+        ),
+        _ => None,
+    };
     // The output is checked and locked before anything is computed.
     let out = match &command {
         Command::Study(a) => Some((&a.out, OutKind::Dir)),
@@ -90,6 +102,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Spectral(a) => Some((&a.out, OutKind::File)),
         Command::Frf(a) => Some((&a.out, OutKind::File)),
         Command::Influence(a) => a.out.as_ref().map(|o| (o, OutKind::File)),
+        Command::Report(_) => report_out.as_ref().map(|o| (o, OutKind::File)),
         Command::Modes(_) | Command::Compare(_) | Command::Outputs(_) => None,
     };
     let _lock = match out {
@@ -118,6 +131,12 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Psd(a) => cmd::psd::run(a),
         Command::Spectral(a) => cmd::spectral::spectral(&cli.common, a),
         Command::Frf(a) => cmd::spectral::frf(&cli.common, a),
+        Command::Report(a) => {
+            let out = report_out.unwrap_or_default();
+            let page = html::from_run_dir(&a.run_dir, &cli.common)?;
+            output::write_atomic(&out, page.as_bytes())?;
+            Ok(format!("wrote {}", out.display()))
+        }
     }
 }
 

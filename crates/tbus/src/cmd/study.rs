@@ -123,6 +123,10 @@ pub struct Computed {
     pub non_outputs: Vec<String>,
     /// The ride channels (`linear_ride.csv`, `nonlinear_ride.csv`).
     pub ride: Vec<String>,
+    /// The 3D scene and mode shapes of `report.html`.
+    pub extras: crate::html::Extras,
+    /// Wall time spent on `report.html`'s data so far (s).
+    pub html_s: f64,
 }
 
 /// Runs both models and builds the report (no files written); `outputs` are the
@@ -163,17 +167,25 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
             let t0 = Instant::now();
             let (h, m) = rayon::join(
                 || models::trolleybus_channels(&tb, sc, &crate::cmd::outputs::refs(&non_names)),
-                || models::trolleybus_modes(&tb),
+                // report.html's mode shapes beside the modes (they share nothing).
+                || {
+                    rayon::join(
+                        || models::trolleybus_modes(&tb),
+                        || crate::html::body_modes_on_seven(&tb),
+                    )
+                },
             );
             (h, t0.elapsed().as_secs_f64(), m)
         },
     );
+    let (modes_res, shapes) = modes_res;
     let (lin_model, lin) = lin_res?;
     let non = non_res?;
     pb.inc(2);
     let modes = Modes {
         linear: models::linear_modes(&lin_model),
         nonlinear: modes_res?,
+        pairs: Vec::new(),
     };
     crate::checks::stable(&modes.linear, "linear 7-DOF model")?;
     crate::checks::stable(&modes.nonlinear, "29-body model")?;
@@ -189,6 +201,9 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     timing.insert("linear_s".to_string(), t_lin);
     timing.insert("nonlinear_s".to_string(), t_non);
     let mut r = report::build(sc, coverage, events, &lin, &non, modes, timing)?;
+    let html_start = Instant::now();
+    let extras = crate::html::extras(&tb, &lin_model, &passage, &lin.t, &mut r.modes, shapes?)?;
+    let html_s = html_start.elapsed().as_secs_f64();
     let az = models::comfort_channels(&layout);
     let lin_static: Vec<(String, f64)> = layout
         .tyres
@@ -231,6 +246,8 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
         lin_outputs: lin_out,
         non_outputs: non_out,
         ride,
+        extras,
+        html_s,
     })
 }
 
@@ -265,8 +282,60 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         paper_and(&k.non, &k.non_outputs),
     );
     let dir = &a.out;
-    // The CSVs are written row by row from the histories, never built as text.
+    let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
+    if let Some(p) = crate::provenance::current() {
+        crate::provenance::attach(&mut json, &p);
+    }
+    let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
     let (lin, non) = (&k.lin, &k.non);
+    let owned = |v: &[&str]| -> Vec<String> { v.iter().map(|s| s.to_string()).collect() };
+    let (lin_names, non_names, ride_names) = (owned(&lin_cols), owned(&non_cols), owned(&ride));
+    let page_files = [
+        crate::html::RunFile {
+            file: "linear.csv",
+            model: "linear",
+            history: lin,
+            names: &lin_names,
+        },
+        crate::html::RunFile {
+            file: "nonlinear.csv",
+            model: "nonlinear",
+            history: non,
+            names: &non_names,
+        },
+        crate::html::RunFile {
+            file: "linear_ride.csv",
+            model: "linear",
+            history: lin,
+            names: &ride_names,
+        },
+        crate::html::RunFile {
+            file: "nonlinear_ride.csv",
+            model: "nonlinear",
+            history: non,
+            names: &ride_names,
+        },
+    ];
+    // report.html is built beside the SVG text (they only read the same data).
+    let (mut files, (page, page_s)) = rayon::join(
+        || {
+            let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+            for (name, svg) in figures(lin, non, &r.scenario.events) {
+                files.push((dir.join(name), svg.into_bytes()));
+            }
+            files
+        },
+        || {
+            let t0 = Instant::now();
+            let page = crate::html::study_page_of(&json, &page_files, &k.extras);
+            (page, t0.elapsed().as_secs_f64())
+        },
+    );
+    files.push((dir.join("report.json"), json.into_bytes()));
+    files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
+    files.push((dir.join("report.html"), page?.into_bytes()));
+    let html_s = k.html_s + page_s;
+    // The CSVs are written row by row from the histories, never built as text.
     let streams: Vec<(PathBuf, crate::output::Writer<'_>)> = vec![
         (dir.join("linear.csv"), csv(lin, lin_cols.clone())),
         (dir.join("nonlinear.csv"), csv(non, non_cols.clone())),
@@ -274,17 +343,6 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         (dir.join("nonlinear_ride.csv"), csv(non, ride.clone())),
     ];
     let n_streams = streams.len();
-    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    for (name, svg) in figures(lin, non, &r.scenario.events) {
-        files.push((dir.join(name), svg.into_bytes()));
-    }
-    let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
-    if let Some(p) = crate::provenance::current() {
-        crate::provenance::attach(&mut json, &p);
-    }
-    let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
-    files.push((dir.join("report.json"), json.into_bytes()));
-    files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
     crate::output::write_all_with(&files, streams)?;
 
     let mut s = format!(
@@ -318,7 +376,8 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         );
     }
     s += &format!(
-        "wrote {} files to {}",
+        "report.html: {:.3} s of work (mode shapes beside the modes, page beside the SVG output)\nwrote {} files to {}",
+        html_s,
         files.len() + n_streams,
         dir.display()
     );
