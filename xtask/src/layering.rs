@@ -2,7 +2,7 @@
 //!
 //! The rules are the invariants of `docs/ARCHITECTURE.md`, section "Layering":
 //! `road` depends on no workspace crate; `linear7` and `mbs` only on `road`;
-//! `compare` and `ride` on none; `trolleybus` on `road`, `mbs` and `linear7` but
+//! `compare`, `ride` and `sensitivity` on none; `trolleybus` on `road`, `mbs` and `linear7` but
 //! never on the command-line crate. Every dependency kind counts (normal, build and dev): a
 //! cross-validation test that needs two crates lives in the top-level `tests/`.
 //!
@@ -23,6 +23,7 @@ pub const RULES: &[(&str, &[&str])] = &[
     ("mbs", &["road"]),
     ("compare", &[]),
     ("ride", &[]),
+    ("sensitivity", &[]),
     ("trolleybus", &["road", "mbs", "linear7"]),
     ("xtask", &[]),
 ];

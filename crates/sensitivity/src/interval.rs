@@ -1,0 +1,159 @@
+//! Intervals and order statistics: the Wilson score interval of a binomial
+//! fraction, sample quantiles and the standard normal quantile.
+
+use crate::{Result, SensitivityError};
+
+fn probability(what: &'static str, p: f64) -> Result<()> {
+    if p > 0.0 && p < 1.0 {
+        Ok(())
+    } else {
+        Err(SensitivityError::Probability { what, value: p })
+    }
+}
+
+/// The standard normal quantile Φ⁻¹(p), p in (0, 1).
+///
+/// Acklam's rational approximation (relative error below 1.15e-9): for confidence
+/// levels that is exact to every printed digit.
+///
+/// # Errors
+/// [`SensitivityError::Probability`] outside (0, 1).
+pub fn normal_quantile(p: f64) -> Result<f64> {
+    probability("p", p)?;
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    let low = 0.024_25;
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    Ok(if p < low {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - low {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    })
+}
+
+/// The Wilson score interval `[lo, hi]` of a fraction with `successes` out of
+/// `trials` at two-sided `confidence` (e.g. 0.95). Unlike the normal
+/// approximation it stays inside [0, 1] and is informative at 0 or `trials`
+/// successes.
+///
+/// # Errors
+/// [`SensitivityError::Size`] for no trials or more successes than trials,
+/// [`SensitivityError::Probability`] for a confidence outside (0, 1).
+pub fn wilson(successes: usize, trials: usize, confidence: f64) -> Result<(f64, f64)> {
+    if trials == 0 || successes > trials {
+        return Err(SensitivityError::Size {
+            what: "trials",
+            value: trials,
+            reason: format!("needs at least one trial and at least {successes} (the successes)"),
+        });
+    }
+    probability("confidence", confidence)?;
+    let z = normal_quantile(0.5 + confidence / 2.0)?;
+    let n = trials as f64;
+    let p = successes as f64 / n;
+    let z2 = z * z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    Ok(((centre - half).max(0.0), (centre + half).min(1.0)))
+}
+
+/// The `p`-quantile of ascending `sorted` values, p in [0, 1], by linear
+/// interpolation between order statistics (Hyndman–Fan type 7, as NumPy's
+/// default). `None` for an empty slice.
+#[must_use]
+pub fn quantile(sorted: &[f64], p: f64) -> Option<f64> {
+    if sorted.is_empty() || !(0.0..=1.0).contains(&p) {
+        return None;
+    }
+    let h = (sorted.len() - 1) as f64 * p;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(sorted.len() - 1);
+    Some(sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normal_quantile_matches_tables() {
+        // Reference values from the inverse of erf to 16 digits; Acklam's stated
+        // relative error is 1.15e-9, so 1e-8 relative is the bound.
+        for (p, z) in [
+            (0.975, 1.959_963_984_540_054),
+            (0.995, 2.575_829_303_548_901),
+            (0.5, 0.0),
+            (0.841_344_746_068_543, 1.0),
+            (0.001, -3.090_232_306_167_814),
+        ] {
+            let got = normal_quantile(p).unwrap();
+            assert!(
+                (got - z).abs() <= 1e-8 * z.abs().max(1.0),
+                "{p}: {got} vs {z}"
+            );
+        }
+        assert!(normal_quantile(1.0).is_err());
+    }
+
+    #[test]
+    fn wilson_matches_the_closed_form_and_stays_in_range() {
+        // 8 of 10 at 95 %: (p + z²/2n ± z√(p(1−p)/n + z²/4n²)) / (1 + z²/n) with
+        // z = 1.959964 gives [0.4902, 0.9433] by hand (Wilson 1927). 1e-4: the
+        // digits worked out.
+        let (lo, hi) = wilson(8, 10, 0.95).unwrap();
+        assert!(
+            (lo - 0.4902).abs() < 1e-4 && (hi - 0.9433).abs() < 1e-4,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = wilson(0, 20, 0.95).unwrap();
+        assert!(lo.abs() < 1e-15 && hi > 0.1 && hi < 0.2, "{lo} {hi}");
+        let (lo, hi) = wilson(20, 20, 0.95).unwrap();
+        assert!(hi > 1.0 - 1e-15 && lo > 0.8);
+        assert!(wilson(3, 2, 0.95).is_err() && wilson(0, 0, 0.95).is_err());
+    }
+
+    #[test]
+    fn quantiles_interpolate_order_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        // Exact for type 7: h = 4p.
+        assert!((quantile(&v, 0.5).unwrap() - 3.0).abs() < 1e-15);
+        assert!((quantile(&v, 0.1).unwrap() - 1.4).abs() < 1e-15);
+        assert!((quantile(&v, 1.0).unwrap() - 5.0).abs() < 1e-15);
+        assert!(quantile(&[], 0.5).is_none());
+    }
+}
