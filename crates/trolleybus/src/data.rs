@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::TrolleybusError;
+use crate::uncertainty::Uncertainty;
 
 /// Where a value comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -346,6 +347,10 @@ pub struct VehicleData {
     pub mounts: BTreeMap<String, MountData>,
     /// Steering.
     pub steering: SteeringData,
+    /// Ranges of the estimated items (`[[uncertainty]]`, see
+    /// [`crate::uncertainty`]); empty when the file states none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub uncertainty: Vec<Uncertainty>,
 }
 
 /// Radius (m) of the thin solid cylinder that stands for a slender rod in its
@@ -395,7 +400,42 @@ impl VehicleData {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
-        let mut v = v;
+        Self::folded(v)
+    }
+
+    /// This data set as a TOML document without its `[[uncertainty]]` entries:
+    /// the base that [`Self::sample`] applies values to.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::Parse`] if serialisation fails (it does not for valid data).
+    pub fn nominal_document(&self) -> Result<toml::Value, TrolleybusError> {
+        let mut doc = toml::Value::try_from(self).map_err(|e| TrolleybusError::Parse {
+            origin: "<serialise>".to_string(),
+            message: e.to_string(),
+        })?;
+        if let Some(t) = doc.as_table_mut() {
+            t.remove("uncertainty");
+        }
+        Ok(doc)
+    }
+
+    /// Parses and validates a vehicle from a TOML document (as
+    /// [`Self::from_toml_str`], without the text).
+    ///
+    /// # Errors
+    /// [`TrolleybusError::Parse`] for a document that does not fit the schema, any
+    /// validation error otherwise.
+    pub fn from_toml_value(doc: toml::Value) -> Result<VehicleData, TrolleybusError> {
+        let v: VehicleData =
+            doc.try_into()
+                .map_err(|e: toml::de::Error| TrolleybusError::Parse {
+                    origin: "<document>".to_string(),
+                    message: e.to_string(),
+                })?;
+        Self::folded(v)
+    }
+
+    fn folded(mut v: VehicleData) -> Result<VehicleData, TrolleybusError> {
         v.validate()?;
         for t in v.tables.values_mut() {
             for f in &mut t.f {
@@ -404,6 +444,34 @@ impl VehicleData {
             t.scale = 1.0;
         }
         Ok(v)
+    }
+
+    /// The vehicle with `values[i]` applied for `self.uncertainty[i]` to `base`
+    /// (from [`Self::nominal_document`]), validated; without uncertainty entries.
+    ///
+    /// # Errors
+    /// [`TrolleybusError::Uncertainty`] for a wrong number of values or a path that
+    /// does not apply, any validation error of the resulting data.
+    pub fn sample(
+        &self,
+        base: &toml::Value,
+        values: &[f64],
+    ) -> Result<VehicleData, TrolleybusError> {
+        if values.len() != self.uncertainty.len() {
+            return Err(TrolleybusError::Uncertainty {
+                item: "uncertainty".into(),
+                reason: format!(
+                    "{} values for {} entries",
+                    values.len(),
+                    self.uncertainty.len()
+                ),
+            });
+        }
+        let mut doc = base.clone();
+        for (u, &x) in self.uncertainty.iter().zip(values) {
+            u.apply(&mut doc, x)?;
+        }
+        Self::from_toml_value(doc)
     }
 
     /// Serialises back to TOML (round-trips through [`Self::from_toml_str`]).
@@ -619,6 +687,43 @@ impl VehicleData {
         positive("steering.gear_ratio", st.gear_ratio)?;
         positive("steering.gear_stiffness", st.gear_stiffness)?;
         finite3("steering.drop_arm_pivot", st.drop_arm_pivot)?;
+        self.validate_uncertainty()
+    }
+
+    /// The checks of [`crate::uncertainty`]: shape, unique names, and each entry's
+    /// two ends applied alone give valid data.
+    fn validate_uncertainty(&self) -> Result<(), TrolleybusError> {
+        if self.uncertainty.is_empty() {
+            return Ok(());
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for u in &self.uncertainty {
+            u.check_shape()?;
+            if !names.insert(u.name.as_str()) {
+                return Err(TrolleybusError::Uncertainty {
+                    item: format!("uncertainty[{}]", u.name),
+                    reason: "the name is used twice".into(),
+                });
+            }
+        }
+        let base = self.nominal_document()?;
+        for u in &self.uncertainty {
+            for (end, x) in [("min", u.min), ("max", u.max)] {
+                let mut doc = base.clone();
+                u.apply(&mut doc, x)?;
+                let at = |e: TrolleybusError| TrolleybusError::Uncertainty {
+                    item: format!("uncertainty[{}]", u.name),
+                    reason: format!("{end} = {x} leaves the physical domain: {e}"),
+                };
+                let v: VehicleData = doc.try_into().map_err(|e: toml::de::Error| {
+                    at(TrolleybusError::Parse {
+                        origin: "<document>".into(),
+                        message: e.to_string(),
+                    })
+                })?;
+                v.validate().map_err(at)?;
+            }
+        }
         Ok(())
     }
 }
@@ -889,5 +994,90 @@ mod tests {
         assert!(
             matches!(r, Err(TrolleybusError::Io { path, .. }) if path.ends_with("vehicle.toml"))
         );
+    }
+
+    #[test]
+    fn every_uncertainty_entry_is_an_estimate_with_a_reason() {
+        let v = reference();
+        assert!(v.uncertainty.len() >= 10);
+        let doc = v.nominal_document().unwrap();
+        for u in &v.uncertainty {
+            u.check_public(&doc).unwrap();
+            assert!(!u.reason.is_empty());
+        }
+    }
+
+    fn with_entry(entry: &str) -> Result<VehicleData, TrolleybusError> {
+        VehicleData::from_toml_str(&format!("{SKODA_21TR_TOML}\n[[uncertainty]]\n{entry}\n"))
+    }
+
+    #[test]
+    fn a_range_outside_the_physical_domain_names_the_entry_and_the_item() {
+        let e = with_entry(
+            "name = \"gap\"\nkind = \"value\"\npaths = [\"air_spring_stops.bump_at\"]\ndistribution = \"uniform\"\nmin = -0.01\nmax = 0.05\nreason = \"r\"",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("uncertainty[gap]")
+                && e.contains("air_spring_stops.bump_at")
+                && e.contains("min"),
+            "{e}"
+        );
+        let e = with_entry(
+            "name = \"k\"\nkind = \"value\"\npaths = [\"tyre_models.front.k1\"]\ndistribution = \"uniform\"\nmin = -1e5\nmax = 1e6\nreason = \"r\"",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("uncertainty[k]") && e.contains("tyre_models.front.k1"),
+            "{e}"
+        );
+        let e = with_entry(
+            "name = \"x\"\nkind = \"factor\"\npaths = [\"tyre_models.front.nope\"]\ndistribution = \"uniform\"\nmin = 0.9\nmax = 1.1\nreason = \"r\"",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("uncertainty[x]") && e.contains("nope"), "{e}");
+        let e = with_entry(
+            "name = \"f\"\nkind = \"factor\"\npaths = [\"tyre_models.front.k1\"]\ndistribution = \"uniform\"\nmin = 1.1\nmax = 0.9\nreason = \"r\"",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("uncertainty[f]") && e.contains("min < max"),
+            "{e}"
+        );
+        let e = with_entry(
+            "name = \"damper_level\"\nkind = \"factor\"\npaths = [\"gravity\"]\ndistribution = \"uniform\"\nmin = 0.9\nmax = 1.1\nreason = \"r\"",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("used twice"), "{e}");
+    }
+
+    #[test]
+    fn a_sample_applies_each_value_to_its_items() {
+        let v = reference();
+        let base = v.nominal_document().unwrap();
+        let mut x: Vec<f64> = v.uncertainty.iter().map(|u| u.median()).collect();
+        let k = v
+            .uncertainty
+            .iter()
+            .position(|u| u.name == "tyre_stiffness")
+            .unwrap();
+        x[k] = 1.1;
+        let g = v
+            .uncertainty
+            .iter()
+            .position(|u| u.name == "bump_gap")
+            .unwrap();
+        x[g] = 0.06;
+        let s = v.sample(&base, &x).unwrap();
+        // One multiplication / one assignment: exact to rounding.
+        assert!((s.tyre_models["rear"].k2 - 1.1 * v.tyre_models["rear"].k2).abs() < 1e-6);
+        assert!((s.air_spring_stops.bump_at - 0.06).abs() < 1e-15);
+        assert!(s.uncertainty.is_empty());
+        assert!(v.sample(&base, &x[1..]).is_err());
     }
 }

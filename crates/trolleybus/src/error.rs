@@ -77,6 +77,15 @@ pub enum TrolleybusError {
         /// What is wrong with it.
         reason: String,
     },
+    /// An `[[uncertainty]]` entry that cannot be used: a bad range, an unknown
+    /// path, a range whose end leaves the physical domain of its item.
+    #[error("{item}: {reason}")]
+    Uncertainty {
+        /// The entry, `uncertainty[NAME]`.
+        item: String,
+        /// What is wrong, naming the data item.
+        reason: String,
+    },
     /// A number outside its allowed range (mass ≤ 0, negative stiffness, NaN ...).
     #[error("{field} = {value}: {reason}")]
     OutOfRange {

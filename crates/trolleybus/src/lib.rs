@@ -47,6 +47,7 @@ pub mod seven;
 pub mod svg;
 pub mod table;
 pub mod topology;
+pub mod uncertainty;
 
 pub use data::{Source, VehicleData};
 pub use elements::{Linearity, Variant};
