@@ -106,6 +106,45 @@ pub fn quantile(sorted: &[f64], p: f64) -> Option<f64> {
     Some(sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo]))
 }
 
+/// Ranks 1…n of `v`, ties sharing their average rank.
+fn ranks(v: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut r = vec![0.0; v.len()];
+    let mut i = 0;
+    while i < idx.len() {
+        let mut j = i;
+        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+            j += 1;
+        }
+        let avg = (i + j) as f64 / 2.0 + 1.0;
+        for &k in &idx[i..=j] {
+            r[k] = avg;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+/// Spearman's rank correlation of `x` and `y` (Pearson's on average ranks, so
+/// ties — a 0/1 indicator — are handled). `None` for fewer than 3 pairs, unequal
+/// lengths or a constant input.
+#[must_use]
+pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.len() != y.len() || x.len() < 3 {
+        return None;
+    }
+    let (rx, ry) = (ranks(x), ranks(y));
+    let m = (x.len() as f64 + 1.0) / 2.0;
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in rx.iter().zip(&ry) {
+        sxy += (a - m) * (b - m);
+        sxx += (a - m) * (a - m);
+        syy += (b - m) * (b - m);
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,5 +194,19 @@ mod tests {
         assert!((quantile(&v, 0.1).unwrap() - 1.4).abs() < 1e-15);
         assert!((quantile(&v, 1.0).unwrap() - 5.0).abs() < 1e-15);
         assert!(quantile(&[], 0.5).is_none());
+    }
+
+    #[test]
+    fn spearman_is_one_for_monotone_and_handles_ties() {
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let y = [1.0, 8.0, 27.0, 64.0, 125.0];
+        assert!((spearman(&x, &y).unwrap() - 1.0).abs() < 1e-15);
+        let rev: Vec<f64> = y.iter().rev().copied().collect();
+        assert!((spearman(&x, &rev).unwrap() + 1.0).abs() < 1e-15);
+        // Indicator 0,0,1,1,1 against 1..5: ranks (1.5,1.5,4,4,4); by hand
+        // Σ(rx−3)(ry−3) = 7.5, Σ(rx−3)² = 10, Σ(ry−3)² = 7.5 → 7.5/√75 = 0.86603.
+        let ind = [0.0, 0.0, 1.0, 1.0, 1.0];
+        assert!((spearman(&x, &ind).unwrap() - 7.5 / 75f64.sqrt()).abs() < 1e-12);
+        assert!(spearman(&x, &[1.0; 5]).is_none());
     }
 }

@@ -9,7 +9,7 @@
 //! |---|---|
 //! | [`sampling`] | seeded Latin hypercube and Owen-scrambled Sobol points |
 //! | [`saltelli`] | the Saltelli design A, B, A_B⁽ⁱ⁾ and the first-order (Saltelli 2010) and total (Jansen 1999) indices with bootstrap intervals |
-//! | [`interval`] | Wilson intervals for fractions, quantiles, the normal quantile |
+//! | [`interval`] | Wilson intervals for fractions, quantiles, Spearman's rank correlation, the normal quantile |
 //!
 //! ```
 //! use sensitivity::{Method, saltelli};
@@ -26,7 +26,7 @@ pub mod interval;
 pub mod saltelli;
 pub mod sampling;
 
-pub use interval::{normal_quantile, quantile, wilson};
+pub use interval::{normal_quantile, quantile, spearman, wilson};
 pub use sampling::{Method, latin_hypercube, sobol};
 
 /// Errors of this crate (bad sizes, outputs that cannot be analysed).

@@ -208,6 +208,25 @@ impl Design {
         resamples: usize,
         seed: u64,
     ) -> Result<IndicesCi> {
+        let rows: Vec<usize> = (0..self.n).collect();
+        self.indices_ci_rows(y, &rows, confidence, resamples, seed)
+    }
+
+    /// [`Self::indices_ci`] over the base rows `rows` only (indices into 0..n):
+    /// a row whose A, B or any A_B⁽ⁱ⁾ run failed is left out whole, and the
+    /// outputs at left-out rows are never read (they may be NaN).
+    ///
+    /// # Errors
+    /// As [`Self::indices_ci`]; [`SensitivityError::Size`] for fewer than
+    /// [`MIN_BASE_ROWS`] rows or a row index out of range.
+    pub fn indices_ci_rows(
+        &self,
+        y: &[f64],
+        rows: &[usize],
+        confidence: f64,
+        resamples: usize,
+        seed: u64,
+    ) -> Result<IndicesCi> {
         if !(confidence > 0.0 && confidence < 1.0) {
             return Err(SensitivityError::Probability {
                 what: "confidence",
@@ -221,18 +240,45 @@ impl Design {
                 reason: "a bootstrap interval needs at least 10 resamples".into(),
             });
         }
-        let all = self.indices(y)?;
+        if y.len() != self.runs() {
+            return Err(SensitivityError::Outputs {
+                got: y.len(),
+                want: self.runs(),
+            });
+        }
+        if rows.len() < MIN_BASE_ROWS || rows.iter().any(|&j| j >= self.n) {
+            return Err(SensitivityError::Size {
+                what: "rows",
+                value: rows.len(),
+                reason: format!(
+                    "needs at least {MIN_BASE_ROWS} base rows, each below {}",
+                    self.n
+                ),
+            });
+        }
+        for &j in rows {
+            for m in 0..self.k + 2 {
+                let index = m * self.n + j;
+                if !y[index].is_finite() {
+                    return Err(SensitivityError::NotFinite {
+                        index,
+                        value: y[index],
+                    });
+                }
+            }
+        }
+        let all = self.indices_over(y, rows)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut firsts = vec![Vec::with_capacity(resamples); self.k];
         let mut totals = vec![Vec::with_capacity(resamples); self.k];
-        let mut rows = vec![0; self.n];
+        let mut draw = vec![0; rows.len()];
         let mut tries = 0;
         while firsts[0].len() < resamples && tries < 2 * resamples {
             tries += 1;
-            for r in &mut rows {
-                *r = rng.random_range(0..self.n);
+            for r in &mut draw {
+                *r = rows[rng.random_range(0..rows.len())];
             }
-            let Ok(ix) = self.indices_over(y, &rows) else {
+            let Ok(ix) = self.indices_over(y, &draw) else {
                 continue;
             };
             for i in 0..self.k {

@@ -141,6 +141,64 @@ pub enum Command {
     Spectral(SpectralArgs),
     /// Transmissibility of the 7-DOF model's channels per metre of road height.
     Frf(FrfArgs),
+    /// The study over plausible vehicles (the data file's `[[uncertainty]]`
+    /// ranges): fractions of the paper's conclusions, metric distributions,
+    /// Sobol indices.
+    Uncertainty(UncertaintyArgs),
+}
+
+/// `tbus uncertainty`.
+#[derive(Debug, Clone, Args)]
+pub struct UncertaintyArgs {
+    /// Vehicles to sample; with --sobol-indices the base rows N of the Saltelli
+    /// design (N·(k + 2) vehicles for k parameters).
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Seed of the design (and of the bootstrap).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// How the unit-cube points are drawn (`--method` is the global integrator option).
+    #[arg(long, value_enum, default_value_t = SamplingMethod::Lhs)]
+    pub sampling: SamplingMethod,
+    /// Which models run per vehicle (the conclusions need both).
+    #[arg(long, value_enum, default_value_t = UncertaintyModels::Both)]
+    pub models: UncertaintyModels,
+    /// Compute first-order and total Sobol indices (Saltelli design).
+    #[arg(long = "sobol-indices")]
+    pub sobol_indices: bool,
+    /// Also check the paper's influence rankings (four more 29-body runs per vehicle).
+    #[arg(long)]
+    pub rankings: bool,
+    /// Allow `[[uncertainty]]` entries on public items.
+    #[arg(long = "vary-public")]
+    pub vary_public: bool,
+    /// Bootstrap resamples of the Sobol-index intervals (≥ 10).
+    #[arg(long, default_value_t = 200)]
+    pub bootstrap: usize,
+    /// Worker threads (0: one per core; at most 4 per core).
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
+    /// Output directory, replaced whole in one step.
+    #[arg(long, value_name = "DIR", default_value = "uncertainty")]
+    pub out: PathBuf,
+}
+
+/// Sampling designs of `tbus uncertainty`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SamplingMethod {
+    /// Latin hypercube.
+    Lhs,
+    /// Owen-scrambled Sobol sequence.
+    Sobol,
+}
+
+/// Models of `tbus uncertainty`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum UncertaintyModels {
+    /// The linear 7-DOF model alone (metrics only, no conclusions).
+    Linear,
+    /// Both models.
+    Both,
 }
 
 /// `tbus spectral` (speed: the global `--speed`).

@@ -89,6 +89,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Psd(a) => Some((&a.out, OutKind::File)),
         Command::Spectral(a) => Some((&a.out, OutKind::File)),
         Command::Frf(a) => Some((&a.out, OutKind::File)),
+        Command::Uncertainty(a) => Some((&a.out, OutKind::Dir)),
         Command::Influence(a) => a.out.as_ref().map(|o| (o, OutKind::File)),
         Command::Modes(_) | Command::Compare(_) | Command::Outputs(_) => None,
     };
@@ -118,6 +119,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Psd(a) => cmd::psd::run(a),
         Command::Spectral(a) => cmd::spectral::spectral(&cli.common, a),
         Command::Frf(a) => cmd::spectral::frf(&cli.common, a),
+        Command::Uncertainty(a) => cmd::uncertainty::run(&sc()?, &cli.common, a),
     }
 }
 

@@ -569,7 +569,21 @@ impl VehicleData {
                     non_negative(&format!("{field}.inertia[{k}]"), *v)?;
                 }
                 // Triangle inequality of a physical inertia tensor's principal moments
-                // (the dxy coupling is checked by positive semi-definiteness below).
+                // (the dxy coupling is checked by positive semi-definiteness below);
+                // 1e-9 relative allows a flat body's equality to rounding.
+                let [a, b, c] = i;
+                for (k, (m, o1, o2)) in [(a, b, c), (b, a, c), (c, a, b)].into_iter().enumerate() {
+                    if m > (o1 + o2) * (1.0 + 1e-9) {
+                        return Err(TrolleybusError::OutOfRange {
+                            field: format!("{field}.inertia[{k}]"),
+                            value: m,
+                            reason: format!(
+                                "a principal moment cannot exceed the sum of the other two ({})",
+                                o1 + o2
+                            ),
+                        });
+                    }
+                }
             }
             finite(&format!("{field}.dxy"), b.dxy)?;
             if let Some([a, e]) = b.ends {

@@ -13,6 +13,7 @@
 //! min = 0.7
 //! max = 1.3
 //! reason = "force level of the estimated tables; no measured damper curve"
+//! settle = "a measured force–velocity curve of the dampers"   # optional
 //! ```
 //!
 //! * `value`: every number at `paths` is set to the parameter's value x;
@@ -82,6 +83,10 @@ pub struct Uncertainty {
     pub max: f64,
     /// Why this range (one line).
     pub reason: String,
+    /// Which data would settle it (one line, optional): what a study names when a
+    /// conclusion hinges on this parameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle: Option<String>,
 }
 
 fn bad(item: &str, reason: impl Into<String>) -> TrolleybusError {
@@ -322,6 +327,7 @@ mod tests {
             min,
             max,
             reason: "r".into(),
+            settle: None,
         }
     }
 

@@ -10,3 +10,4 @@ pub mod single;
 pub mod spectral;
 pub mod study;
 pub mod sweep;
+pub mod uncertainty;
