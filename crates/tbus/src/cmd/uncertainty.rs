@@ -543,8 +543,9 @@ fn fraction(
     let fraction = (decided > 0).then(|| holds as f64 / decided as f64);
     let samples_for_5_points = fraction.map(|p| {
         let z = 1.959_963_984_540_054_f64;
-        // n = z² p(1−p) / 0.05², at least the p = 0.5/n rule's floor of 1.
-        ((z * z * p * (1.0 - p) / 0.0025).ceil() as usize).max(1)
+        // n = z² p(1−p) / 0.05² (normal approximation), and at p = 0 or 1 the
+        // Wilson interval's width z²/(n + z²) ≤ 0.05, i.e. n ≥ 19 z² (= 73).
+        (z * z * p * (1.0 - p) / 0.0025).max(19.0 * z * z).ceil() as usize
     });
     Ok(Fraction {
         name: name.to_string(),
@@ -766,10 +767,10 @@ pub fn markdown(r: &UncertaintyReport) -> String {
     for e in &r.parameters {
         let _ = writeln!(
             s,
-            "| {} | {:?} | {:?} | {}–{} | {} | {} |",
+            "| {} | {} | {} | {}–{} | {} | {} |",
             e.name,
-            e.kind,
-            e.distribution,
+            format!("{:?}", e.kind).to_lowercase(),
+            format!("{:?}", e.distribution).to_lowercase(),
             format_g(e.min),
             format_g(e.max),
             e.paths.join(", "),
@@ -854,6 +855,15 @@ pub fn markdown(r: &UncertaintyReport) -> String {
 }
 
 fn fraction_line(c: &Fraction, entries: &[Uncertainty], sobol: bool) -> String {
+    let constant = c.decided > 0 && (c.holds == 0 || c.holds == c.decided);
+    let why = if constant {
+        format!(
+            "it {} in every sampled vehicle, so no estimate within its range decides it",
+            if c.holds == 0 { "fails" } else { "holds" }
+        )
+    } else {
+        drivers_sentence(&c.drivers, entries, sobol)
+    };
     match (c.fraction, c.interval) {
         (Some(p), Some((lo, hi))) => format!(
             "- **{}** holds in {:.1} % of plausible vehicles ({:.1}–{:.1} %, {} of {} decided; {} undetermined); {}. \
@@ -865,7 +875,7 @@ fn fraction_line(c: &Fraction, entries: &[Uncertainty], sobol: bool) -> String {
             c.holds,
             c.decided,
             c.undetermined,
-            drivers_sentence(&c.drivers, entries, sobol),
+            why,
             c.samples_for_5_points.unwrap_or(0)
         ),
         _ => format!(
