@@ -309,12 +309,18 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
         }
     }
     let base_data = models::vehicle(c)?;
-    let base: toml::Value = toml::from_str(
+    let mut base: toml::Value = toml::from_str(
         &base_data
             .to_toml_string()
             .map_err(CliError::model("vehicle data"))?,
     )
     .map_err(CliError::model("vehicle data"))?;
+    // The file's `[[uncertainty]]` ranges play no part in a sweep; without them
+    // a point's data is not re-checked against every range (about ten times the
+    // cost of loading the data itself).
+    if let Some(t) = base.as_table_mut() {
+        t.remove("uncertainty");
+    }
     // Every path must address a number (a typo fails here, before any work); the
     // values are checked per point, where a bad one becomes an error row.
     for ax in &axes {
