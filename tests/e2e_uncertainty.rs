@@ -230,6 +230,18 @@ fn bad_input_is_one_line_naming_the_item() {
     assert!(e.contains("--samples") && e.contains("too few"), "{e}");
     let e = one_line_error(&tbus(&["uncertainty", "--samples", "0"], &d));
     assert!(e.contains("--samples"), "{e}");
+    let e = one_line_error(&tbus(
+        &[
+            "uncertainty",
+            "--rankings",
+            "--models",
+            "linear",
+            "--samples",
+            "2",
+        ],
+        &d,
+    ));
+    assert!(e.contains("--rankings"), "{e}");
 
     let entry = |body: &str| format!("{VEHICLE}\n[[uncertainty]]\n{body}\n");
     std::fs::write(

@@ -1211,3 +1211,80 @@ pub fn run(sc: &Scenario, c: &Common, a: &UncertaintyArgs) -> Result<String> {
     let _ = write!(out, "wrote {} files to {}", files.len(), a.out.display());
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trolleybus::uncertainty::{Distribution as Dist, Kind};
+
+    fn entry(name: &str) -> Uncertainty {
+        Uncertainty {
+            name: name.into(),
+            kind: Kind::Factor,
+            paths: vec!["x".into()],
+            distribution: Dist::Uniform,
+            min: 0.5,
+            max: 1.5,
+            reason: "r".into(),
+            settle: Some(format!("a test of {name}")),
+        }
+    }
+
+    #[test]
+    fn an_outcome_driven_by_one_parameter_hinges_on_it() {
+        // y = 10·u0 + 0.1·u1 on a Saltelli design: S0 = ST0 ≈ 1, the others ≈ 0
+        // (closed form 100/100.01): the driver is found by the indices and by
+        // Spearman, and the sentence names the data that would settle it.
+        let entries = vec![entry("a"), entry("b"), entry("c")];
+        let d = sensitivity::saltelli::Design::new(256, 3, sensitivity::Method::Sobol, 4).unwrap();
+        let units = d.points();
+        let y: Vec<f64> = units.iter().map(|u| 10.0 * u[0] + 0.1 * u[1]).collect();
+        let population: Vec<usize> = (0..512).collect();
+        let dr = drivers(&entries, &units, &y, &population, Some(&d), 50, 1);
+        assert_eq!(dr.mainly, vec!["a".to_string()]);
+        assert_eq!(dr.hinges_on.as_deref(), Some("a"));
+        let t = dr.parameters[0].total.unwrap();
+        // 256 Sobol rows of a linear function: ST within 0.1 of 1 (the bootstrap
+        // interval of the test in `sensitivity` is about ±0.05 at this size).
+        assert!((t.value - 1.0).abs() < 0.1, "{t:?}");
+        assert!(dr.parameters[0].spearman.unwrap() > 0.99);
+        let s = drivers_sentence(&dr, &entries, true);
+        assert!(
+            s.contains("mainly by a") && s.contains("a test of a"),
+            "{s}"
+        );
+        // Without indices, Spearman decides; a constant outcome names nobody.
+        let dr = drivers(
+            &entries,
+            &units,
+            &vec![1.0; y.len()],
+            &population,
+            None,
+            50,
+            1,
+        );
+        assert!(dr.mainly.is_empty() && dr.hinges_on.is_none());
+    }
+
+    #[test]
+    fn fractions_count_decided_samples_only() {
+        let verdicts = vec![
+            Some(Some(true)),
+            Some(Some(false)),
+            Some(None),
+            None,
+            Some(Some(true)),
+        ];
+        let d = Drivers {
+            parameters: vec![],
+            indices_note: None,
+            mainly: vec![],
+            hinges_on: None,
+        };
+        let f = fraction("c", &verdicts, &[0, 1, 2, 3, 4], d).unwrap();
+        assert_eq!((f.holds, f.decided, f.undetermined), (2, 3, 1));
+        assert!((f.fraction.unwrap() - 2.0 / 3.0).abs() < 1e-15);
+        let (lo, hi) = f.interval.unwrap();
+        assert!(lo < 2.0 / 3.0 && 2.0 / 3.0 < hi);
+    }
+}
