@@ -101,6 +101,7 @@ pub fn run(cli: Cli) -> Result<String> {
         Command::Psd(a) => Some((&a.out, OutKind::File)),
         Command::Spectral(a) => Some((&a.out, OutKind::File)),
         Command::Frf(a) => Some((&a.out, OutKind::File)),
+        Command::Uncertainty(a) => Some((&a.out, OutKind::Dir)),
         Command::Influence(a) => a.out.as_ref().map(|o| (o, OutKind::File)),
         Command::Report(_) => report_out.as_ref().map(|o| (o, OutKind::File)),
         Command::Modes(_) | Command::Compare(_) | Command::Outputs(_) => None,
@@ -137,6 +138,7 @@ pub fn run(cli: Cli) -> Result<String> {
             output::write_atomic(&out, page.as_bytes())?;
             Ok(format!("wrote {}", out.display()))
         }
+        Command::Uncertainty(a) => cmd::uncertainty::run(&sc()?, &cli.common, a),
     }
 }
 

@@ -403,12 +403,19 @@ fn get_number(doc: &toml::Value, path: &str) -> Option<f64> {
 
 /// The vehicle data as a TOML document (for [`set_path`]).
 fn base_doc(data: &trolleybus::VehicleData) -> Result<toml::Value> {
-    toml::from_str(
+    let mut base: toml::Value = toml::from_str(
         &data
             .to_toml_string()
             .map_err(CliError::model("vehicle data"))?,
     )
-    .map_err(CliError::model("vehicle data"))
+    .map_err(CliError::model("vehicle data"))?;
+    // The file's `[[uncertainty]]` ranges play no part in a sweep; without them
+    // a point's data is not re-checked against every range (about ten times the
+    // cost of loading the data itself).
+    if let Some(t) = base.as_table_mut() {
+        t.remove("uncertainty");
+    }
+    Ok(base)
 }
 
 /// `FILE.partial` beside `FILE`.
