@@ -77,6 +77,15 @@ pub enum MbsError {
         /// Simulated time (s).
         time: f64,
     },
+    /// The linearised model's dynamic stiffness K − ω²M + iωB is singular at
+    /// this frequency (an undamped resonance, or ω = 0 with a free coordinate).
+    #[error(
+        "linearised model singular at ω = {omega} rad/s (undamped resonance or free coordinate)"
+    )]
+    SingularLinearization {
+        /// Angular frequency (rad/s).
+        omega: f64,
+    },
     /// Static equilibrium (or another nonlinear solve) did not converge.
     #[error("{what} did not converge: residual {residual:e} after {iterations} iterations")]
     NoConvergence {

@@ -79,6 +79,7 @@ pub use solve::{jacobian, simulate, system};
 /// [`solve::statics`], [`solve::linearisation`] and [`solve::modes`] under
 /// their former common path).
 pub mod analysis {
+    pub use crate::solve::frequency::{OutputRows, Response, RoadLinearization, linearize_road};
     pub use crate::solve::linearisation::{Linearization, linearize};
     pub use crate::solve::modes::{Mode, modal_analysis};
     pub use crate::solve::statics::{Equilibrium, EquilibriumOptions, static_equilibrium};
@@ -91,8 +92,8 @@ pub mod analysis {
 pub const BRYANT_LIMIT: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 pub use analysis::{
-    Equilibrium, EquilibriumOptions, Linearization, Mode, linearize, modal_analysis,
-    static_equilibrium,
+    Equilibrium, EquilibriumOptions, Linearization, Mode, RoadLinearization, linearize,
+    linearize_road, modal_analysis, static_equilibrium,
 };
 pub use dynamics::{Data, Workspace};
 pub use error::{MbsError, Result};

@@ -127,7 +127,7 @@ pub struct Channel {
 
 /// What a channel measures (index into the [`Layout`] lists).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Quantity {
+pub(crate) enum Quantity {
     PointAz(usize),
     RollAcc,
     PitchAcc,
@@ -487,7 +487,7 @@ pub fn catalogue(data: &VehicleData) -> Result<Vec<Channel>, TrolleybusError> {
 }
 
 /// The requested entries; `all` selects every entry; duplicates are kept once.
-fn select(
+pub(crate) fn select(
     entries: Vec<(Channel, Quantity)>,
     names: &[&str],
     model: &'static str,
@@ -772,7 +772,7 @@ impl Trolleybus {
         &self.layout
     }
 
-    fn channel_entries(&self) -> Vec<(Channel, Quantity)> {
+    pub(crate) fn channel_entries(&self) -> Vec<(Channel, Quantity)> {
         let has = |name: String| self.model.channel_index(&name).is_some();
         self.layout
             .entries()

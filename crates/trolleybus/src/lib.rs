@@ -41,6 +41,7 @@ pub mod channels;
 pub mod data;
 pub mod elements;
 mod error;
+pub mod frf;
 pub mod lumping;
 pub mod model;
 pub mod seven;

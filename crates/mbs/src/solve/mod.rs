@@ -8,9 +8,12 @@
 //! * [`simulate`] — time integration with events and road breakpoints.
 //! * [`statics`] — static equilibrium.
 //! * [`linearisation`] — M, B, K about an operating point.
+//! * [`frequency`] — the linearisation with its road input and outputs, and
+//!   its harmonic (frequency) response.
 //! * [`modes`] — eigenvalues, frequencies, damping ratios and mode shapes.
 
 pub mod events;
+pub mod frequency;
 pub mod jacobian;
 pub mod linearisation;
 pub mod modes;
