@@ -139,7 +139,8 @@ pub enum Command {
     /// Stationary response of the 7-DOF model to an ISO 8608 random road: PSDs
     /// and RMS of every channel, exactly from H(iω) (no time simulation).
     Spectral(SpectralArgs),
-    /// Transmissibility of the 7-DOF model's channels per metre of road height.
+    /// Transmissibility per metre of road height of every channel of the 7-DOF
+    /// model and/or the 29-body model linearised at static equilibrium (CSV + SVG).
     Frf(FrfArgs),
 }
 
@@ -177,6 +178,10 @@ pub struct SpectralArgs {
     /// Output CSV file of the PSDs.
     #[arg(long, value_name = "FILE", default_value = "spectral.csv")]
     pub out: PathBuf,
+    /// SVG plot of the vertical accelerations' PSDs (log-log, peaks shaded);
+    /// default: the CSV's path with the extension `.svg`.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
 }
 
 /// `tbus frf` (speed: the global `--speed`).
@@ -189,9 +194,30 @@ pub struct FrfArgs {
     /// Number of frequencies (logarithmic over 0.1–100 Hz).
     #[arg(long, default_value_t = 400)]
     pub points: usize,
+    /// Which model: `linear` (the exact 7-DOF H(iω)), `nonlinear` (the 29-body
+    /// model linearised about static equilibrium, tyres in contact) or `both`
+    /// (columns prefixed `linear_` and `nonlinear_`).
+    #[arg(long, value_enum, default_value_t = FrfModels::Linear)]
+    pub model: FrfModels,
     /// Output CSV file.
     #[arg(long, value_name = "FILE", default_value = "frf.csv")]
     pub out: PathBuf,
+    /// SVG plot of the vertical accelerations' |H| (log-log; peaks of |H|,
+    /// i.e. the resonances and for in-/anti-phase input the wheelbase filter's
+    /// maxima, shaded); default: the CSV's path with the extension `.svg`.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
+
+/// Models of `tbus frf`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FrfModels {
+    /// The linear 7-DOF model (exact H(iω)).
+    Linear,
+    /// The 29-body model linearised about static equilibrium.
+    Nonlinear,
+    /// Both, side by side.
+    Both,
 }
 
 /// `tbus psd`.

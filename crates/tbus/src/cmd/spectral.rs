@@ -1,6 +1,8 @@
 //! `tbus spectral` (stationary response of the 7-DOF model to an ISO 8608 road,
-//! from its exact H(iω), no time simulation) and `tbus frf` (its transmissibility
-//! per metre of road height).
+//! from its exact H(iω), no time simulation) and `tbus frf` (the
+//! transmissibility per metre of road height of the 7-DOF model and/or of the
+//! 29-body model linearised about static equilibrium, `trolleybus::frf`, as CSV
+//! and a log-log SVG).
 
 use std::fmt::Write as _;
 
@@ -209,7 +211,32 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
         }
         csv.push('\n');
     }
+    let svg_path = svg_beside(&a.out, a.svg.as_ref());
+    let acc: Vec<FrfColumn> = rows
+        .iter()
+        .zip(&s.channels)
+        .filter(|(r, _)| r.name.ends_with("_az"))
+        .map(|(r, ch)| {
+            let psd = ch
+                .psd
+                .iter()
+                .map(|&p| num_complex::Complex::new(p, 0.0))
+                .collect();
+            (r.name.clone(), r.unit.clone(), psd)
+        })
+        .collect();
+    let svg = log_log_svg(
+        &s.f,
+        &[("7-DOF model", &acc)],
+        &format!(
+            "PSD of vertical accelerations, ISO 8608 class {} at {} km/h",
+            a.class.trim().to_ascii_uppercase(),
+            sc.speed_kmh
+        ),
+        "log10 PSD ((m/s²)²/Hz)",
+    );
     crate::output::write_atomic(&a.out, csv.as_bytes())?;
+    crate::output::write_atomic(&svg_path, svg.as_bytes())?;
     if a.json {
         let v = serde_json::json!({
             "class": a.class.trim().to_ascii_uppercase(),
@@ -223,6 +250,7 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
             "f_max_hz": s.f[s.f.len() - 1],
             "channels": rows,
             "psd_csv": a.out.display().to_string(),
+            "psd_svg": svg_path.display().to_string(),
         });
         return serde_json::to_string_pretty(&v).map_err(CliError::model("JSON"));
     }
@@ -249,52 +277,70 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
             r.a_w.map_or(String::new(), |x| format!("{x:.5}"))
         );
     }
-    let _ = write!(out, "wrote PSDs to {}", a.out.display());
+    let _ = write!(
+        out,
+        "wrote PSDs to {} and {}",
+        a.out.display(),
+        svg_path.display()
+    );
     Ok(out)
 }
 
-/// `tbus frf [--input in-phase|anti-phase|tyre:NAME] [--points N] [--out FILE]`.
-pub fn frf(c: &Common, a: &FrfArgs) -> Result<String> {
-    let sc = Scenario::from_common(c)?;
+/// `svg` if given, else `out` with the extension `.svg` (`.svg` appended if
+/// `out` already has it).
+fn svg_beside(out: &std::path::Path, svg: Option<&std::path::PathBuf>) -> std::path::PathBuf {
+    match svg {
+        Some(p) => p.clone(),
+        None if out.extension().is_some_and(|e| e == "svg") => {
+            let mut p = out.to_path_buf().into_os_string();
+            p.push(".svg");
+            p.into()
+        }
+        None => out.with_extension("svg"),
+    }
+}
+
+/// One transmissibility column: name, unit, H on the frequency grid.
+type FrfColumn = (String, String, Vec<num_complex::Complex<f64>>);
+
+/// The index of `tyre:NAME` among `names`, or the one-line error listing them.
+fn input_tyre(n: &str, names: &[&str]) -> Result<usize> {
+    names
+        .iter()
+        .position(|t| *t == n)
+        .ok_or_else(|| CliError::Option {
+            name: "input",
+            reason: format!("no tyre `{n}`; the tyres are {}", names.join(", ")),
+        })
+}
+
+/// `in-phase`, `anti-phase` or `tyre:NAME` checked against the tyre names.
+fn check_input(s: &str, names: &[&str]) -> Result<()> {
+    match s {
+        "in-phase" | "anti-phase" => Ok(()),
+        s => match s.strip_prefix("tyre:") {
+            Some(n) => input_tyre(n, names).map(|_| ()),
+            None => Err(CliError::Option {
+                name: "input",
+                reason: format!("`{s}`: expected in-phase, anti-phase or tyre:NAME"),
+            }),
+        },
+    }
+}
+
+/// The 7-DOF model's transmissibilities: the 7 coordinates (rad/m, m/m), the
+/// body points' vertical accelerations ((m/s²)/m: −ω²·H of their
+/// displacement) and the tyre forces (N/m, dynamic part).
+fn linear_frf(c: &Common, input: &str, speed: f64, freqs: &[f64]) -> Result<Vec<FrfColumn>> {
     let (m, layout) = model(c)?;
     let tyres = m.tyres();
-    let input = match a.input.as_str() {
+    let names: Vec<&str> = tyres.iter().map(|t| t.name.as_str()).collect();
+    check_input(input, &names)?;
+    let input = match input {
         "in-phase" => linear7::RoadInput::InPhase,
         "anti-phase" => linear7::RoadInput::AntiPhase,
-        s => match s.strip_prefix("tyre:") {
-            Some(n) => match tyres.iter().position(|t| t.name == n) {
-                Some(i) => linear7::RoadInput::Tyre(i),
-                None => {
-                    return Err(CliError::Option {
-                        name: "input",
-                        reason: format!(
-                            "no tyre `{n}`; the tyres are {}",
-                            tyres
-                                .iter()
-                                .map(|t| t.name.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    });
-                }
-            },
-            None => {
-                return Err(CliError::Option {
-                    name: "input",
-                    reason: format!("`{s}`: expected in-phase, anti-phase or tyre:NAME"),
-                });
-            }
-        },
+        s => linear7::RoadInput::Tyre(input_tyre(&s["tyre:".len()..], &names)?),
     };
-    if a.points < 2 {
-        return Err(CliError::Option {
-            name: "points",
-            reason: format!("{} frequencies: at least 2 needed", a.points),
-        });
-    }
-    // Outputs: the 7 coordinates (rad/m, m/m), the body points' vertical
-    // accelerations (m/s² per m: −ω²·H of their displacement) and the tyre
-    // forces (N/m, dynamic part).
     let mut outs: Vec<(String, String, linear7::Output, bool)> = COORDS
         .iter()
         .enumerate()
@@ -327,47 +373,227 @@ pub fn frf(c: &Common, a: &FrfArgs) -> Result<String> {
             false,
         ));
     }
+    let mut cols = Vec::with_capacity(outs.len());
+    for (name, unit, o, acc) in outs {
+        let mut h = Vec::with_capacity(freqs.len());
+        for f in freqs {
+            let w2 = (std::f64::consts::TAU * f).powi(2);
+            let v = m
+                .transmissibility(o, input, speed, *f)
+                .map_err(CliError::model(format!("transmissibility of {name}")))?;
+            h.push(if acc { -v * w2 } else { v });
+        }
+        cols.push((name, unit, h));
+    }
+    Ok(cols)
+}
+
+/// The linearised 29-body model's transmissibilities of every channel
+/// (`trolleybus::frf`; units per metre of road height).
+fn nonlinear_frf(c: &Common, input: &str, speed: f64, freqs: &[f64]) -> Result<Vec<FrfColumn>> {
+    let data = models::vehicle(c)?;
+    let tb = models::trolleybus_model(&data, trolleybus::Variant::Nonlinear)?;
+    let lin = tb
+        .linearise()
+        .map_err(CliError::model("linearised 29-body model"))?;
+    let names: Vec<&str> = lin.tyres().iter().map(|t| t.name.as_str()).collect();
+    check_input(input, &names)?;
+    let input = match input {
+        "in-phase" => trolleybus::frf::FrfInput::InPhase,
+        "anti-phase" => trolleybus::frf::FrfInput::AntiPhase,
+        s => trolleybus::frf::FrfInput::Tyre(input_tyre(&s["tyre:".len()..], &names)?),
+    };
+    let frf = lin
+        .transmissibility(&["all"], input, speed, freqs)
+        .map_err(CliError::model("linearised 29-body transmissibility"))?;
+    Ok(frf
+        .channels
+        .into_iter()
+        .zip(frf.h)
+        .map(|(ch, h)| (ch.name, format!("({})/m", ch.unit), h))
+        .collect())
+}
+
+/// Local maxima of a curve: the largest value within ±8 grid points and at
+/// least 1.2× the lowest value on each side within ±n/8 points (so that
+/// ripples of a flat curve are not marked), as frequencies (Hz).
+fn peaks(f: &[f64], mag: &[f64]) -> Vec<f64> {
+    let n = mag.len();
+    let w = (n / 8).max(2);
+    let mut out = Vec::new();
+    for k in 1..n.saturating_sub(1) {
+        let (lo, hi) = (k.saturating_sub(8), (k + 8).min(n - 1));
+        if (lo..=hi).any(|j| mag[j] > mag[k]) {
+            continue;
+        }
+        let min = |r: std::ops::Range<usize>| mag[r].iter().copied().fold(f64::INFINITY, f64::min);
+        let left = min(k.saturating_sub(w)..k);
+        let right = min(k + 1..(k + 1 + w).min(n));
+        if mag[k] >= 1.2 * left.max(right) {
+            out.push(f[k]);
+        }
+    }
+    out
+}
+
+/// A log-log SVG of the vertical accelerations' |H| (or PSD), one panel per
+/// model, the peaks of any plotted curve (the resonances; with in-phase or anti-phase
+/// input also the maxima of the wheelbase filter) shaded and listed in the
+/// panel title.
+fn log_log_svg(
+    freqs: &[f64],
+    models: &[(&str, &[FrfColumn])],
+    title: &str,
+    y_label: &str,
+) -> String {
+    use crate::svg::{Band, Figure, Panel, Series};
+    const COLORS: [&str; 6] = [
+        "black", "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b",
+    ];
+    let lf: Vec<f64> = freqs.iter().map(|f| f.log10()).collect();
+    let mut panels = Vec::new();
+    for (title, cols) in models {
+        let acc: Vec<&FrfColumn> = cols.iter().filter(|c| c.0.ends_with("_az")).collect();
+        let mut res: Vec<f64> = Vec::new();
+        let mut series = Vec::new();
+        for (j, (name, _, h)) in acc.iter().enumerate() {
+            let mag: Vec<f64> = h.iter().map(|c| c.norm()).collect();
+            for p in peaks(freqs, &mag) {
+                if !res.iter().any(|r| (p / r - 1.0).abs() < 0.05) {
+                    res.push(p);
+                }
+            }
+            series.push(Series {
+                name: name.clone(),
+                t: &lf,
+                v: mag.iter().map(|m| m.max(1e-300).log10()).collect(),
+                color: COLORS[j % COLORS.len()],
+                dashed: j >= COLORS.len(),
+            });
+        }
+        res.sort_by(f64::total_cmp);
+        let bands = res
+            .iter()
+            .map(|r| Band {
+                t0: r.log10() - 0.004,
+                t1: r.log10() + 0.004,
+                label: format!("peak of |H| at {r:.3} Hz"),
+            })
+            .collect();
+        let list: Vec<String> = res.iter().map(|r| format!("{r:.2}")).collect();
+        panels.push(Panel {
+            title: format!("{title}: peaks {} Hz", list.join(", ")),
+            series,
+            bands,
+        });
+    }
+    Figure {
+        title: title.to_string(),
+        y_label: y_label.to_string(),
+        x_label: "log10 f (Hz)".into(),
+        panels,
+    }
+    .render()
+}
+
+/// `tbus frf [--model linear|nonlinear|both] [--input in-phase|anti-phase|tyre:NAME]
+/// [--points N] [--out FILE] [--svg FILE]`.
+pub fn frf(c: &Common, a: &FrfArgs) -> Result<String> {
+    use crate::cli::FrfModels;
+    let sc = Scenario::from_common(c)?;
+    if a.points < 2 {
+        return Err(CliError::Option {
+            name: "points",
+            reason: format!("{} frequencies: at least 2 needed", a.points),
+        });
+    }
     let (f0, f1) = (0.1_f64, 100.0_f64);
     let n = a.points;
     let freqs: Vec<f64> = (0..n)
         .map(|i| f0 * (f1 / f0).powf(i as f64 / (n - 1) as f64))
         .collect();
+    let lin = match a.model {
+        FrfModels::Linear | FrfModels::Both => Some(linear_frf(c, &a.input, sc.speed, &freqs)?),
+        FrfModels::Nonlinear => None,
+    };
+    let non = match a.model {
+        FrfModels::Nonlinear | FrfModels::Both => {
+            Some(nonlinear_frf(c, &a.input, sc.speed, &freqs)?)
+        }
+        FrfModels::Linear => None,
+    };
+    let mut parts: Vec<(&str, &str, &[FrfColumn])> = Vec::new();
+    let both = lin.is_some() && non.is_some();
+    if let Some(l) = &lin {
+        parts.push((if both { "linear_" } else { "" }, "7-DOF model", l));
+    }
+    if let Some(nl) = &non {
+        parts.push((
+            if both { "nonlinear_" } else { "" },
+            "29-body model linearised",
+            nl,
+        ));
+    }
     let mut csv = crate::provenance::csv_comment();
+    let what = match a.model {
+        FrfModels::Linear => "7-DOF",
+        FrfModels::Nonlinear => {
+            "linearised 29-body (static equilibrium, tyres in contact, damper tables at the mean of their two slopes at zero rate)"
+        }
+        FrfModels::Both => {
+            "7-DOF (columns linear_*) and linearised 29-body (columns nonlinear_*; static equilibrium, tyres in contact, damper tables at the mean of their two slopes at zero rate)"
+        }
+    };
     let _ = writeln!(
         csv,
-        "# 7-DOF transmissibility per metre of road height, input {} at {} km/h (every tyre delayed by its offset/v); |H| in the unit named per channel, phase in degrees (output relative to the road at the front axle)",
+        "# {what} transmissibility per metre of road height, input {} at {} km/h (every tyre delayed by its offset/v); |H| in the unit named per channel, phase in degrees (output relative to the road at the front axle)",
         a.input, sc.speed_kmh
     );
-    csv.push('f');
-    for (name, unit, _, _) in &outs {
-        let _ = write!(csv, ",{name}_mag,{name}_phase_deg");
-        let _ = unit;
-    }
-    csv.push('\n');
     let mut units = String::from("# units: f Hz");
-    for (name, unit, _, _) in &outs {
-        let _ = write!(units, ", {name} {unit}");
+    let mut header = String::from("f");
+    let mut total = 0;
+    for (prefix, _, cols) in &parts {
+        for (name, unit, _) in cols.iter() {
+            let _ = write!(units, ", {prefix}{name} {unit}");
+            let _ = write!(header, ",{prefix}{name}_mag,{prefix}{name}_phase_deg");
+            total += 1;
+        }
     }
-    csv = csv.replacen("\nf,", &format!("\n{units}\nf,"), 1);
-    for f in &freqs {
+    let _ = writeln!(csv, "{units}");
+    let _ = writeln!(csv, "{header}");
+    for (k, f) in freqs.iter().enumerate() {
         let _ = write!(csv, "{f}");
-        let w2 = (std::f64::consts::TAU * f).powi(2);
-        for (name, _, o, acc) in &outs {
-            let h = m
-                .transmissibility(*o, input, sc.speed, *f)
-                .map_err(CliError::model(format!("transmissibility of {name}")))?;
-            let h = if *acc { -h * w2 } else { h };
-            let _ = write!(csv, ",{},{}", h.norm(), h.arg().to_degrees());
+        for (_, _, cols) in &parts {
+            for (_, _, h) in cols.iter() {
+                let _ = write!(csv, ",{},{}", h[k].norm(), h[k].arg().to_degrees());
+            }
         }
         csv.push('\n');
     }
+    let svg_path = svg_beside(&a.out, a.svg.as_ref());
+    let panels: Vec<(&str, &[FrfColumn])> = parts.iter().map(|p| (p.1, p.2)).collect();
+    let svg = log_log_svg(
+        &freqs,
+        &panels,
+        &format!(
+            "Transmissibility of vertical accelerations, input {} at {} km/h",
+            a.input, sc.speed_kmh
+        ),
+        "log10 |H| ((m/s²)/m)",
+    );
     crate::output::write_atomic(&a.out, csv.as_bytes())?;
+    crate::output::write_atomic(&svg_path, svg.as_bytes())?;
+    let label = match a.model {
+        FrfModels::Linear => "7-DOF",
+        FrfModels::Nonlinear => "linearised 29-body",
+        FrfModels::Both => "7-DOF and linearised 29-body",
+    };
     Ok(format!(
-        "frf: 7-DOF transmissibility of {} channels, input {} at {} km/h, {} frequencies 0.1–100 Hz: wrote {}",
-        outs.len(),
+        "frf: {label} transmissibility of {total} channels, input {} at {} km/h, {} frequencies 0.1–100 Hz: wrote {} and {}",
         a.input,
         sc.speed_kmh,
         n,
-        a.out.display()
+        a.out.display(),
+        svg_path.display()
     ))
 }
