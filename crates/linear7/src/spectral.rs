@@ -27,7 +27,6 @@
 
 use crate::Linear7Error;
 use crate::assemble::{Matrices, N, body_point};
-use crate::linalg::Lu;
 use crate::outputs::Output;
 use num_complex::Complex64 as C;
 use road::iso8608::{Iso8608Class, N0, RandomIso8608Params};
@@ -179,6 +178,60 @@ fn speed_check(speed: f64) -> Result<(), Linear7Error> {
     Ok(())
 }
 
+/// Solves `A x = b` in place for the two right-hand sides `b` (the two
+/// tracks), by Gaussian elimination with partial pivoting on |re| + |im|;
+/// false if a pivot is exactly zero. Hand-written for the fixed 7×7 size:
+/// stack arrays, no allocation, no square roots and both right-hand sides in
+/// one elimination make the per-frequency solve ≈ 3× fewer instructions than
+/// the general [`crate::linalg::Lu`] (callgrind, `road_spectra_2000` bench);
+/// pivoting on the 1-norm of an entry instead of its modulus changes the
+/// growth bound by at most √2.
+fn solve_two(a: &mut [[C; N]; N], b: &mut [[C; N]; 2]) -> bool {
+    let l1 = |c: C| c.re.abs() + c.im.abs();
+    for k in 0..N {
+        let mut p = k;
+        let mut best = l1(a[k][k]);
+        for (i, row) in a.iter().enumerate().skip(k + 1) {
+            let v = l1(row[k]);
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return false;
+        }
+        if p != k {
+            a.swap(k, p);
+            for r in b.iter_mut() {
+                r.swap(k, p);
+            }
+        }
+        let pivot = a[k];
+        let inv = C::new(1.0, 0.0) / pivot[k];
+        for i in k + 1..N {
+            let l = a[i][k] * inv;
+            for j in k + 1..N {
+                a[i][j] -= l * pivot[j];
+            }
+            for r in b.iter_mut() {
+                let rk = r[k];
+                r[i] -= l * rk;
+            }
+        }
+    }
+    for r in b.iter_mut() {
+        for i in (0..N).rev() {
+            let mut acc = r[i];
+            for j in i + 1..N {
+                acc -= a[i][j] * r[j];
+            }
+            r[i] = acc / a[i][i];
+        }
+    }
+    true
+}
+
 /// Per tyre: its track (0 left, y ≥ 0; 1 right) and its delay (s) at `speed`.
 fn tyre_tracks(tyres: &[road::Tyre], speed: f64) -> Vec<(usize, f64)> {
     tyres
@@ -278,26 +331,28 @@ pub fn road_spectra(
         .map(|k| f0 * (f1 / f0).powf(k as f64 / (n_freq - 1) as f64))
         .collect();
     let groad: Vec<f64> = f.iter().map(|&f| road.gd(f / speed) / speed).collect();
+    // The functionals' non-zero coefficients (most are a few of the 7).
+    let sparse: Vec<Vec<(usize, f64)>> = lins
+        .iter()
+        .map(|l| {
+            l.c.iter()
+                .enumerate()
+                .filter(|(_, c)| **c != 0.0)
+                .map(|(i, c)| (i, *c))
+                .collect()
+        })
+        .collect();
     let mut psd = vec![vec![0.0; n_freq]; chans.len()];
     let mut power = vec![0.0; lins.len()];
     let mut delays = vec![C::new(0.0, 0.0); tracks.len()];
     for (k, &fk) in f.iter().enumerate() {
         let w = std::f64::consts::TAU * fk;
         let s = C::new(0.0, w);
-        let mut a = Vec::with_capacity(N * N);
-        for i in 0..N {
-            for j in 0..N {
-                a.push(C::new(
-                    mats.k[i][j] - w * w * mats.m[i][j],
-                    w * mats.b[i][j],
-                ));
+        let mut a = [[C::new(0.0, 0.0); N]; N];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = C::new(mats.k[i][j] - w * w * mats.m[i][j], w * mats.b[i][j]);
             }
-        }
-        let lu = Lu::new(a, N);
-        if lu.pivot_ratio == 0.0 {
-            return Err(Linear7Error::Singular {
-                stage: "road spectra",
-            });
         }
         // Per track: q̂ for the track's tyres with their delays.
         let mut qs = [[C::new(0.0, 0.0); N]; 2];
@@ -308,17 +363,17 @@ pub fn road_spectra(
                 qs[track][i] += (mats.gk[tw][i] + s * mats.gb[tw][i]) * e;
             }
         }
-        for q in &mut qs {
-            lu.solve(q);
+        if !solve_two(&mut a, &mut qs) {
+            return Err(Linear7Error::Singular {
+                stage: "road spectra",
+            });
         }
-        for (b, lin) in lins.iter().enumerate() {
+        for (b, (lin, nz)) in lins.iter().zip(&sparse).enumerate() {
             let mut acc = 0.0;
             for (track, q) in qs.iter().enumerate() {
                 let mut y = C::new(0.0, 0.0);
-                for (c, q) in lin.c.iter().zip(q) {
-                    if *c != 0.0 {
-                        y += q * *c;
-                    }
+                for &(i, c) in nz {
+                    y += q[i] * c;
                 }
                 if let Some(tw) = lin.tyre
                     && tracks[tw].0 == track
@@ -437,4 +492,48 @@ pub fn transmissibility(
         }
     }
     Ok(acc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_size_solve_matches_the_general_lu() {
+        // Independent reference: the general LU (modulus pivoting, separate
+        // solves) on the reference vehicle's dynamic stiffness at several
+        // frequencies, right-hand sides of unit-order entries. Both are
+        // backward stable; with condition numbers up to ≈ 1e6 here the two
+        // solutions agree to ≈ 1e-10 relative; bound 1e-9.
+        let m = crate::Model::new(&crate::samples::reference()).expect("model");
+        let mats = &m.matrices;
+        for f in [0.05, 1.0, 3.3, 8.4, 40.0] {
+            let w = std::f64::consts::TAU * f;
+            let mut a = [[C::new(0.0, 0.0); N]; N];
+            let mut flat = Vec::with_capacity(N * N);
+            for i in 0..N {
+                for j in 0..N {
+                    a[i][j] = C::new(mats.k[i][j] - w * w * mats.m[i][j], w * mats.b[i][j]);
+                    flat.push(a[i][j]);
+                }
+            }
+            let mut b = [[C::new(0.0, 0.0); N]; 2];
+            for i in 0..N {
+                b[0][i] = C::new(1.0 + i as f64, -0.5);
+                b[1][i] = C::new(0.3, (i as f64).sin());
+            }
+            let lu = crate::linalg::Lu::new(flat, N);
+            let mut reference = b;
+            for r in &mut reference {
+                lu.solve(r);
+            }
+            assert!(solve_two(&mut a, &mut b));
+            for (x, y) in b.iter().zip(&reference) {
+                let scale = y.iter().map(|c| c.norm()).fold(0.0, f64::max);
+                for (p, q) in x.iter().zip(y) {
+                    assert!((p - q).norm() <= 1e-9 * scale, "{f} Hz: {p} against {q}");
+                }
+            }
+        }
+    }
 }
