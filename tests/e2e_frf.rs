@@ -111,3 +111,40 @@ fn spectral_writes_its_psd_plot_beside_the_csv() {
     let svg = std::fs::read_to_string(d.join("s.svg")).unwrap();
     assert!(svg.contains(r#"data-series="seat_az""#) && svg.contains("log10 PSD"));
 }
+
+#[test]
+fn spectral_of_both_models_on_one_grid() {
+    let d = temp_dir("spectral_both");
+    let o = tbus(
+        &[
+            "spectral", "--class", "C", "--speed", "60", "--points", "400", "--model", "both",
+            "--json", "--out", "b.csv",
+        ],
+        &d,
+    );
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rms = |key: &str, name: &str| {
+        v[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap_or_else(|| panic!("{key} {name}"))["rms"]
+            .as_f64()
+            .unwrap()
+    };
+    // Two independent models of one vehicle: their seat accelerations agree
+    // within 30 % in peak over the test track (trolleybus tests/channels.rs);
+    // the same bound for the RMS on a random road.
+    let (l, n) = (
+        rms("channels", "seat_az"),
+        rms("nonlinear_channels", "seat_az"),
+    );
+    assert!((n / l - 1.0).abs() < 0.3, "seat_az RMS {n} against {l}");
+    let text = std::fs::read_to_string(d.join("b.csv")).unwrap();
+    assert_eq!(column(&text, "linear_seat_az").len(), 400);
+    assert_eq!(column(&text, "nonlinear_seat_az").len(), 400);
+    let svg = std::fs::read_to_string(d.join("b.svg")).unwrap();
+    assert_eq!(svg.matches(r#"class="panel""#).count(), 2);
+}

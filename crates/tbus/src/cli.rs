@@ -178,6 +178,12 @@ pub struct SpectralArgs {
     /// Output CSV file of the PSDs.
     #[arg(long, value_name = "FILE", default_value = "spectral.csv")]
     pub out: PathBuf,
+    /// Which model: `linear` (the exact 7-DOF H(iω)), `nonlinear` (the 29-body
+    /// model linearised about static equilibrium, tyres in contact) or `both`
+    /// (PSD columns prefixed `linear_` and `nonlinear_`; JSON
+    /// `nonlinear_channels`).
+    #[arg(long, value_enum, default_value_t = FrfModels::Linear)]
+    pub model: FrfModels,
     /// SVG plot of the vertical accelerations' PSDs (log-log, peaks shaded);
     /// default: the CSV's path with the extension `.svg`.
     #[arg(long, value_name = "FILE")]
@@ -209,7 +215,7 @@ pub struct FrfArgs {
     pub svg: Option<PathBuf>,
 }
 
-/// Models of `tbus frf`.
+/// Models of `tbus frf` and `tbus spectral`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FrfModels {
     /// The linear 7-DOF model (exact H(iω)).

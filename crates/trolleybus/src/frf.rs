@@ -46,6 +46,10 @@ pub enum FrfInput {
     AntiPhase,
     /// Road tyre k alone ([`Linearised::tyres`] order), delayed by its offset/v.
     Tyre(usize),
+    /// The left track alone (tyres with y > 0), delayed likewise.
+    LeftTrack,
+    /// The right track alone (tyres with y ≤ 0), delayed likewise.
+    RightTrack,
 }
 
 /// Transmissibilities of the selected channels on a frequency grid.
@@ -206,6 +210,20 @@ impl Linearised {
                             0.0
                         }
                     }
+                    FrfInput::LeftTrack => {
+                        if t.y > 0.0 {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    }
+                    FrfInput::RightTrack => {
+                        if t.y > 0.0 {
+                            0.0
+                        } else {
+                            1.0
+                        }
+                    }
                 };
                 Complex::from_polar(a, -omega * t.offset / speed)
             })
@@ -275,6 +293,47 @@ impl Linearised {
             channels: sel.into_iter().map(|(c, _)| c).collect(),
             h,
         })
+    }
+
+    /// One-sided PSDs (unit²/Hz) of the channels `names` for a stationary
+    /// random road whose left and right tracks are independent with the same
+    /// height PSD `g[k]` (m²/Hz) at `f[k]` (Hz) under every tyre, each tyre
+    /// seeing its track delayed by offset/v: the tyres of one track add as
+    /// complex amplitudes, the tracks as powers,
+    /// `S_y = g · (|H_left|² + |H_right|²)`.
+    ///
+    /// # Errors
+    /// As [`Self::transmissibility`]; [`TrolleybusError::OutOfRange`] if `g`
+    /// and `f` differ in length.
+    pub fn road_spectra(
+        &self,
+        names: &[&str],
+        speed: f64,
+        f: &[f64],
+        g: &[f64],
+    ) -> Result<(Vec<Channel>, Vec<Vec<f64>>), TrolleybusError> {
+        if g.len() != f.len() {
+            return Err(TrolleybusError::OutOfRange {
+                field: "road PSD".into(),
+                value: g.len() as f64,
+                reason: format!("one value per frequency ({})", f.len()),
+            });
+        }
+        let left = self.transmissibility(names, FrfInput::LeftTrack, speed, f)?;
+        let right = self.transmissibility(names, FrfInput::RightTrack, speed, f)?;
+        let psd = left
+            .h
+            .iter()
+            .zip(&right.h)
+            .map(|(l, r)| {
+                l.iter()
+                    .zip(r)
+                    .zip(g)
+                    .map(|((l, r), g)| g * (l.norm_sqr() + r.norm_sqr()))
+                    .collect()
+            })
+            .collect();
+        Ok((left.channels, psd))
     }
 
     /// Entry `e`'s complex amplitude in the response `r`.

@@ -285,3 +285,40 @@ fn frf_matches_steady_state_runs_of_the_nonlinear_model() {
         assert!(*err < 5e-3, "{what}");
     }
 }
+
+#[test]
+fn random_road_psd_obeys_the_parallelogram_law_of_the_phased_inputs() {
+    // Independent route: with H_in = H_L + H_R (in-phase) and H_anti = H_L − H_R
+    // (anti-phase), |H_in|² + |H_anti|² = 2(|H_L|² + |H_R|²); the spectra come
+    // from the single-track inputs. Round-off only: 1e-9 relative.
+    let tb = bus(Variant::Nonlinear);
+    let lin = tb.linearise().expect("linearise");
+    let f = log_grid(0.2, 30.0, 25);
+    let g: Vec<f64> = f.iter().map(|f| 1e-6 / (f * f)).collect();
+    let v = 60.0 / 3.6;
+    let names = ["seat_az", "tyre_41_force", "body_roll_acc"];
+    let (chans, psd) = lin.road_spectra(&names, v, &f, &g).expect("spectra");
+    let inp = lin
+        .transmissibility(&names, FrfInput::InPhase, v, &f)
+        .expect("frf");
+    let anti = lin
+        .transmissibility(&names, FrfInput::AntiPhase, v, &f)
+        .expect("frf");
+    for c in 0..chans.len() {
+        for k in 0..f.len() {
+            let want = g[k] * (inp.h[c][k].norm_sqr() + anti.h[c][k].norm_sqr()) / 2.0;
+            assert!(
+                (psd[c][k] - want).abs() <= 1e-9 * want,
+                "{} at {} Hz: {} against {want}",
+                chans[c].name,
+                f[k],
+                psd[c][k]
+            );
+        }
+    }
+    let e = lin
+        .road_spectra(&names, v, &f, &g[1..])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("road PSD"), "{e}");
+}

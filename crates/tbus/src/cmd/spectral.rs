@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::cli::{Common, FrfArgs, SpectralArgs};
+use crate::cli::{Common, FrfArgs, FrfModels, SpectralArgs};
 use crate::error::{CliError, Result};
 use crate::models;
 use crate::scenario::Scenario;
@@ -187,10 +187,45 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
             a_w,
         });
     }
+    let lin_psd: Vec<&[f64]> = s.channels.iter().map(|c| c.psd.as_slice()).collect();
+    let non = match a.model {
+        FrfModels::Linear => None,
+        FrfModels::Nonlinear | FrfModels::Both => {
+            Some(nonlinear_spectra(c, sc.speed, &s.f, &s.road)?)
+        }
+    };
+    // (title, column prefix, rows, PSDs) per model asked for.
+    let mut parts: Vec<SpectralPart> = Vec::new();
+    let both = matches!(a.model, FrfModels::Both);
+    if !matches!(a.model, FrfModels::Nonlinear) {
+        parts.push((
+            "7-DOF model",
+            if both { "linear_" } else { "" },
+            &rows,
+            lin_psd,
+        ));
+    }
+    if let Some((nrows, npsd)) = &non {
+        parts.push((
+            "29-body model linearised",
+            if both { "nonlinear_" } else { "" },
+            nrows,
+            npsd.iter().map(Vec::as_slice).collect(),
+        ));
+    }
+    let what = match a.model {
+        FrfModels::Linear => "7-DOF",
+        FrfModels::Nonlinear => {
+            "linearised 29-body (static equilibrium, tyres in contact, damper tables at the mean of their two slopes at zero rate)"
+        }
+        FrfModels::Both => {
+            "7-DOF (columns linear_*) and linearised 29-body (columns nonlinear_*; static equilibrium, tyres in contact, damper tables at the mean of their two slopes at zero rate)"
+        }
+    };
     let mut csv = crate::provenance::csv_comment();
     let _ = writeln!(
         csv,
-        "# 7-DOF stationary response, ISO 8608 class {} (Gd(n0) = {} m³, n0 = 0.1 /m, w = {}, n {}–{} /m) at {} km/h; both tracks independent, rear tyres delayed by wheelbase/v; one-sided PSDs in unit²/Hz (road: m²/Hz); element forces and deflections are the dynamic parts",
+        "# {what} stationary response, ISO 8608 class {} (Gd(n0) = {} m³, n0 = 0.1 /m, w = {}, n {}–{} /m) at {} km/h; both tracks independent, rear tyres delayed by wheelbase/v; one-sided PSDs in unit²/Hz (road: m²/Hz); element forces and deflections are the dynamic parts",
         a.class.trim().to_ascii_uppercase(),
         road.gd_n0,
         a.waviness,
@@ -199,35 +234,46 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
         sc.speed_kmh
     );
     csv += "f,road";
-    for r in &rows {
-        csv.push(',');
-        csv.push_str(&r.name);
+    for (_, prefix, rs, _) in &parts {
+        for r in rs.iter() {
+            let _ = write!(csv, ",{prefix}{}", r.name);
+        }
     }
     csv.push('\n');
     for (i, f) in s.f.iter().enumerate() {
         let _ = write!(csv, "{f},{}", s.road[i]);
-        for ch in &s.channels {
-            let _ = write!(csv, ",{}", ch.psd[i]);
+        for (_, _, _, psds) in &parts {
+            for p in psds {
+                let _ = write!(csv, ",{}", p[i]);
+            }
         }
         csv.push('\n');
     }
     let svg_path = svg_beside(&a.out, a.svg.as_ref());
-    let acc: Vec<FrfColumn> = rows
+    let accs: Vec<Vec<FrfColumn>> = parts
         .iter()
-        .zip(&s.channels)
-        .filter(|(r, _)| r.name.ends_with("_az"))
-        .map(|(r, ch)| {
-            let psd = ch
-                .psd
-                .iter()
-                .map(|&p| num_complex::Complex::new(p, 0.0))
-                .collect();
-            (r.name.clone(), r.unit.clone(), psd)
+        .map(|(_, _, rs, psds)| {
+            rs.iter()
+                .zip(psds)
+                .filter(|(r, _)| r.name.ends_with("_az"))
+                .map(|(r, p)| {
+                    let psd = p
+                        .iter()
+                        .map(|&p| num_complex::Complex::new(p, 0.0))
+                        .collect();
+                    (r.name.clone(), r.unit.clone(), psd)
+                })
+                .collect()
         })
+        .collect();
+    let panels: Vec<(&str, &[FrfColumn])> = parts
+        .iter()
+        .zip(&accs)
+        .map(|(p, acc)| (p.0, acc.as_slice()))
         .collect();
     let svg = log_log_svg(
         &s.f,
-        &[("7-DOF model", &acc)],
+        &panels,
         &format!(
             "PSD of vertical accelerations, ISO 8608 class {} at {} km/h",
             a.class.trim().to_ascii_uppercase(),
@@ -238,7 +284,7 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
     crate::output::write_atomic(&a.out, csv.as_bytes())?;
     crate::output::write_atomic(&svg_path, svg.as_bytes())?;
     if a.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "class": a.class.trim().to_ascii_uppercase(),
             "gd_n0_m3": road.gd_n0,
             "waviness": a.waviness,
@@ -248,34 +294,41 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
             "frequencies": s.f.len(),
             "f_min_hz": s.f[0],
             "f_max_hz": s.f[s.f.len() - 1],
-            "channels": rows,
+            "channels": parts[0].2,
             "psd_csv": a.out.display().to_string(),
             "psd_svg": svg_path.display().to_string(),
         });
+        if both && let Some((nrows, _)) = &non {
+            v["nonlinear_channels"] = serde_json::json!(nrows);
+        }
         return serde_json::to_string_pretty(&v).map_err(CliError::model("JSON"));
     }
-    let w = rows.iter().map(|r| r.name.len()).max().unwrap_or(7).max(7);
-    let mut out = format!(
-        "7-DOF model on an ISO 8608 class {} road at {} km/h ({} frequencies, {:.4}–{:.3} Hz): RMS of every channel; a_w = ISO 2631-1 Wk-weighted RMS\n{:<w$}  {:<7}  {:>12}  {:>12}\n",
-        a.class.trim().to_ascii_uppercase(),
-        sc.speed_kmh,
-        s.f.len(),
-        s.f[0],
-        s.f[s.f.len() - 1],
-        "channel",
-        "unit",
-        "RMS",
-        "a_w (m/s²)"
-    );
-    for r in &rows {
-        let _ = writeln!(
+    let mut out = String::new();
+    for (title, _, rs, _) in &parts {
+        let w = rs.iter().map(|r| r.name.len()).max().unwrap_or(7).max(7);
+        let _ = write!(
             out,
-            "{:<w$}  {:<7}  {:>12.5e}  {:>12}",
-            r.name,
-            r.unit,
-            r.rms,
-            r.a_w.map_or(String::new(), |x| format!("{x:.5}"))
+            "{title} on an ISO 8608 class {} road at {} km/h ({} frequencies, {:.4}–{:.3} Hz): RMS of every channel; a_w = ISO 2631-1 Wk-weighted RMS\n{:<w$}  {:<7}  {:>12}  {:>12}\n",
+            a.class.trim().to_ascii_uppercase(),
+            sc.speed_kmh,
+            s.f.len(),
+            s.f[0],
+            s.f[s.f.len() - 1],
+            "channel",
+            "unit",
+            "RMS",
+            "a_w (m/s²)"
         );
+        for r in rs.iter() {
+            let _ = writeln!(
+                out,
+                "{:<w$}  {:<7}  {:>12.5e}  {:>12}",
+                r.name,
+                r.unit,
+                r.rms,
+                r.a_w.map_or(String::new(), |x| format!("{x:.5}"))
+            );
+        }
     }
     let _ = write!(
         out,
@@ -285,6 +338,57 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
     );
     Ok(out)
 }
+
+/// The linearised 29-body model's PSDs of every channel on the grid `f` for
+/// the road PSD `g` under every tyre, with their rows (RMS by the trapezoidal
+/// rule in ln f as `linear7::spectral`, Wk-weighted RMS of the accelerations).
+fn nonlinear_spectra(
+    c: &Common,
+    speed: f64,
+    f: &[f64],
+    g: &[f64],
+) -> Result<(Vec<Row>, Vec<Vec<f64>>)> {
+    let data = models::vehicle(c)?;
+    let tb = models::trolleybus_model(&data, trolleybus::Variant::Nonlinear)?;
+    let lin = tb
+        .linearise()
+        .map_err(CliError::model("linearised 29-body model"))?;
+    let (chans, psd) = lin
+        .road_spectra(&["all"], speed, f, g)
+        .map_err(CliError::model("linearised 29-body road spectra"))?;
+    let n = f.len();
+    let dl = (f[n - 1] / f[0]).ln() / (n - 1) as f64;
+    let mut rows = Vec::with_capacity(chans.len());
+    for (ch, p) in chans.iter().zip(&psd) {
+        let ms: f64 = p
+            .iter()
+            .zip(f)
+            .enumerate()
+            .map(|(k, (p, f))| {
+                let end = if k == 0 || k == n - 1 { 0.5 } else { 1.0 };
+                end * dl * f * p
+            })
+            .sum();
+        let a_w = if ch.name.ends_with("_az") {
+            Some(
+                ride::weighted_rms_from_psd(f, p, ride::Weighting::Wk)
+                    .map_err(CliError::model(format!("Wk-weighted RMS of {}", ch.name)))?,
+            )
+        } else {
+            None
+        };
+        rows.push(Row {
+            name: ch.name.clone(),
+            unit: ch.unit.to_string(),
+            rms: ms.sqrt(),
+            a_w,
+        });
+    }
+    Ok((rows, psd))
+}
+
+/// One model's part of `tbus spectral`: title, column prefix, rows, PSDs.
+type SpectralPart<'a> = (&'a str, &'a str, &'a [Row], Vec<&'a [f64]>);
 
 /// `svg` if given, else `out` with the extension `.svg` (`.svg` appended if
 /// `out` already has it).
@@ -499,7 +603,6 @@ fn log_log_svg(
 /// `tbus frf [--model linear|nonlinear|both] [--input in-phase|anti-phase|tyre:NAME]
 /// [--points N] [--out FILE] [--svg FILE]`.
 pub fn frf(c: &Common, a: &FrfArgs) -> Result<String> {
-    use crate::cli::FrfModels;
     let sc = Scenario::from_common(c)?;
     if a.points < 2 {
         return Err(CliError::Option {
