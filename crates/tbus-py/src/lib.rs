@@ -674,7 +674,7 @@ fn mbs<'py>(
         let sc = o.scenario(t.get(), &v.params()?.tyres())?;
         let tb = models::trolleybus_model(&v.data, var)?;
         models::check_road(&v.data, &sc, &tb.road_tyres())?;
-        tbus::checks::memory(&sc, 1)?;
+        tbus::checks::memory(&sc, tbus::checks::RUN_BYTES_PER_SAMPLE, "the 29-body run")?;
         // `models::trolleybus_history` with the statistics returned, not recorded.
         let passage = sc.passage(tb.road_tyres())?;
         let opts = sc.integrator.for_vehicle();
@@ -932,6 +932,8 @@ fn spectral(
             points,
             json: true,
             out: dir.join("spectral.csv"),
+            model: tbus::cli::FrfModels::Linear,
+            svg: Some(dir.join("spectral.svg")),
         };
         let r = tbus::cmd::spectral::spectral(&c, &a)
             .and_then(|json| Ok((json, tbus::output::read_text(&a.out)?)));
