@@ -584,7 +584,13 @@ fn log_log_svg(
                 label: format!("peak of |H| at {r:.3} Hz"),
             })
             .collect();
-        let list: Vec<String> = res.iter().map(|r| format!("{r:.2}")).collect();
+        // The panel title holds the first peaks only (it does not wrap); every peak
+        // is shaded and named in its band's tooltip.
+        const LISTED: usize = 7;
+        let mut list: Vec<String> = res.iter().take(LISTED).map(|r| format!("{r:.2}")).collect();
+        if res.len() > LISTED {
+            list.push(format!("… ({} in all)", res.len()));
+        }
         panels.push(Panel {
             title: format!("{title}: peaks {} Hz", list.join(", ")),
             series,
