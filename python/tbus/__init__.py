@@ -42,6 +42,10 @@ __all__ = [
     "study",
     "modes",
     "spectral",
+    "comfort",
+    "wheel_loads",
+    "psd",
+    "frf",
     "sweep",
     "grid",
     "SweepResult",
@@ -470,6 +474,95 @@ def spectral(
     out["columns"] = header[2:]
     out["psd"] = data[:, 2:]
     return out
+
+
+def _signal(name: str, x: Any) -> list:
+    """A finite 1-D array of numbers as a list (the field named in errors)."""
+    try:
+        v = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{name}: not an array of numbers ({e})", name) from None
+    if v.ndim != 1:
+        raise InputError(f"{name}: expected a 1-D array, got shape {v.shape}", name)
+    bad = np.flatnonzero(~np.isfinite(v))
+    if bad.size:
+        raise InputError(f"{name}[{bad[0]}]: {v[bad[0]]} is not finite", name)
+    return v.tolist()
+
+
+def _count(name: str, x: Any) -> int:
+    if isinstance(x, bool) or not isinstance(x, numbers.Integral) or x < 0:
+        raise InputError(f"{name}: expected a non-negative integer, got {x!r}", name)
+    return int(x)
+
+
+def comfort(a: Any, sample_rate: float, weighting: str = "Wk") -> dict:
+    """ISO 2631-1 comfort figures of one acceleration record ``a`` (m/s²; rad/s²
+    for ``We``) sampled at ``sample_rate`` Hz, weighted with ``weighting`` (``Wk``
+    vertical, ``Wd`` horizontal, ``Wc``, ``We``, ``Wf``, ``Wj``; exact frequency-
+    domain weighting, as the study's ``comfort`` figures): ``a_w`` (weighted RMS),
+    ``vdv`` (m/s^1.75), ``mtvv`` (1 s running RMS), ``peak``, ``crest_factor``,
+    the MTVV and VDV ratios with their ISO limits, and the comfort
+    ``categories`` of ``a_w``."""
+    js = _tbus.comfort(_signal("a", a), _real("sample_rate", sample_rate), _str("weighting", weighting))
+    return json.loads(js)
+
+
+def wheel_loads(force: Any, sample_rate: float, static_load: float, contact: Any = None) -> dict:
+    """Wheel-load figures of one tyre force record ``force`` (N) at ``sample_rate``
+    Hz with static load ``static_load`` (N, > 0): ``dlc`` (dynamic load
+    coefficient σ_F / F_static), ``mean``, ``std_dev``, ``min``, ``max``,
+    ``time_off_road`` (s) and ``lift_offs`` (from ``contact``, 0/1 per sample,
+    when given; else from a zero force)."""
+    c = None
+    if contact is not None:
+        c = [bool(v) for v in _signal("contact", contact)]
+    js = _tbus.wheel_loads(
+        _signal("force", force), _real("sample_rate", sample_rate), _real("static_load", static_load), c
+    )
+    return json.loads(js)
+
+
+def psd(x: Any, sample_rate: float, segment: int | None = None) -> dict:
+    """Welch PSD of ``x`` at ``sample_rate`` Hz (``tbus psd``'s estimator: Hann
+    window, 50 % overlap, mean removed per segment): ``f`` (Hz) and ``psd``
+    (one-sided, unit²/Hz) as numpy arrays, with ``window``, ``segment``,
+    ``averages``, ``resolution_hz`` and ``enbw_hz``. ``segment`` defaults, as in
+    ``tbus psd``, to the largest power of two that fits four times in ``x``."""
+    v = _signal("x", x)
+    if segment is None:
+        segment = 2
+        while segment * 2 * 4 <= len(v):
+            segment *= 2
+    f, p, facts = _tbus.psd(v, _real("sample_rate", sample_rate), _count("segment", segment))
+    out = json.loads(facts)
+    out["f"] = f
+    out["psd"] = p
+    return out
+
+
+def frf(
+    vehicle: Vehicle | None = None,
+    *,
+    input: str = "in-phase",
+    speed: float = 40.0,
+    points: int = 400,
+    model: str = "linear",
+) -> dict:
+    """Transmissibility of every output channel per metre of road height
+    (``tbus frf``): ``input`` ``in-phase``, ``anti-phase`` or ``tyre:NAME``, the
+    wheelbase delay at ``speed`` km/h, ``points`` frequencies on a log grid from
+    0.1 to 100 Hz; ``model`` ``linear`` (the exact 7-DOF H(iω)), ``nonlinear``
+    (the 29-body model linearised at static equilibrium) or ``both``. Returns
+    ``f`` (Hz), ``columns`` and ``values`` (one column per CSV column after
+    ``f``: magnitude and phase of each channel) as numpy arrays."""
+    line, csv = _tbus.frf(
+        _veh(vehicle), _str("input", input), _real("speed", speed), _count("points", points), _str("model", model)
+    )
+    lines = [l for l in csv.splitlines() if l and not l.startswith("#")]
+    header = lines[0].split(",")
+    data = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    return {"summary": line, "f": data[:, 0], "columns": header[1:], "values": data[:, 1:]}
 
 
 from ._sweep import SweepResult, grid, sweep  # noqa: E402

@@ -942,6 +942,176 @@ fn spectral(
     })
 }
 
+/// A `ride` error as the CLI reports it: an input error naming `field`.
+fn ride_err(field: &'static str) -> impl FnOnce(ride::RideError) -> CliError {
+    move |e| CliError::Option {
+        name: field,
+        reason: e.to_string(),
+    }
+}
+
+/// ISO 2631-1 comfort figures of one acceleration record `a` (m/s², or rad/s² for
+/// We) sampled at `sample_rate` Hz, weighted with `weighting` (`Wk`, `Wd`, `Wc`,
+/// `We`, `Wf`, `Wj`; the `ride` crate the study's `comfort` uses): JSON.
+#[pyfunction]
+#[pyo3(signature = (a, sample_rate, weighting))]
+fn comfort(py: Python<'_>, a: Vec<f64>, sample_rate: f64, weighting: String) -> PyResult<String> {
+    let w = match weighting.as_str() {
+        "Wk" => ride::Weighting::Wk,
+        "Wd" => ride::Weighting::Wd,
+        "Wc" => ride::Weighting::Wc,
+        "We" => ride::Weighting::We,
+        "Wf" => ride::Weighting::Wf,
+        "Wj" => ride::Weighting::Wj,
+        other => {
+            return Err(input_err(
+                py,
+                "weighting",
+                format!("weighting: `{other}` is not one of Wk, Wd, Wc, We, Wf, Wj"),
+            ));
+        }
+    };
+    run(py, || {
+        let m = ride::weighted_comfort_metrics(&a, sample_rate, w, &Default::default())
+            .map_err(ride_err("a"))?;
+        let cats: Vec<&str> = m.categories.iter().map(|c| c.label()).collect();
+        Ok(serde_json::json!({
+            "weighting": w.name(),
+            "duration_s": m.duration,
+            "a_w": m.a_w,
+            "peak": m.peak,
+            "vdv": m.vdv,
+            "mtvv": m.mtvv,
+            "crest_factor": m.crest_factor,
+            "mtvv_ratio": m.mtvv_ratio,
+            "vdv_ratio": m.vdv_ratio,
+            "mtvv_ratio_exceeded": m.mtvv_ratio_exceeded,
+            "vdv_ratio_exceeded": m.vdv_ratio_exceeded,
+            "categories": cats,
+        })
+        .to_string())
+    })
+}
+
+/// Wheel-load figures of one tyre force record `force` (N) at `sample_rate` Hz
+/// with static load `static_load` (N): JSON (`ride::wheel_load_metrics`).
+#[pyfunction]
+#[pyo3(signature = (force, sample_rate, static_load, contact=None))]
+fn wheel_loads(
+    py: Python<'_>,
+    force: Vec<f64>,
+    sample_rate: f64,
+    static_load: f64,
+    contact: Option<Vec<bool>>,
+) -> PyResult<String> {
+    run(py, || {
+        let m = ride::wheel_load_metrics(&force, sample_rate, static_load, contact.as_deref())
+            .map_err(ride_err("force"))?;
+        Ok(serde_json::json!({
+            "static_load": m.static_load,
+            "mean": m.mean,
+            "std_dev": m.std_dev,
+            "dlc": m.dlc,
+            "min": m.min,
+            "max": m.max,
+            "time_off_road": m.time_off_road,
+            "lift_offs": m.lift_offs,
+        })
+        .to_string())
+    })
+}
+
+/// Frequencies, density and the estimator's facts (JSON) of [`psd`].
+type PsdResult<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, String);
+
+/// Welch PSD of `x` at `sample_rate` Hz with segments of `segment` samples
+/// (`tbus psd`'s estimator: Hann window, 50 % overlap, mean removed): the
+/// frequencies (Hz), the one-sided density (unit²/Hz) and the estimator's facts
+/// as JSON.
+#[pyfunction]
+#[pyo3(signature = (x, sample_rate, segment))]
+fn psd<'py>(
+    py: Python<'py>,
+    x: Vec<f64>,
+    sample_rate: f64,
+    segment: usize,
+) -> PyResult<PsdResult<'py>> {
+    let p = run(py, || {
+        ride::welch(&x, sample_rate, &ride::WelchOptions::new(segment)).map_err(ride_err("x"))
+    })?;
+    let facts = serde_json::json!({
+        "window": p.window,
+        "segment": p.segment_len,
+        "step": p.step,
+        "averages": p.averages,
+        "resolution_hz": p.resolution,
+        "enbw_hz": p.enbw,
+    })
+    .to_string();
+    Ok((
+        p.frequency.into_pyarray(py),
+        p.density.into_pyarray(py),
+        facts,
+    ))
+}
+
+/// `tbus frf` in-process: the summary line and the text of the transmissibility
+/// CSV it writes (into a temporary directory, removed after).
+#[pyfunction]
+#[pyo3(signature = (vehicle, input, speed, points, model))]
+fn frf(
+    py: Python<'_>,
+    vehicle: Option<PyRef<'_, Vehicle>>,
+    input: String,
+    speed: f64,
+    points: usize,
+    model: String,
+) -> PyResult<(String, String)> {
+    let model = match model.as_str() {
+        "linear" => tbus::cli::FrfModels::Linear,
+        "nonlinear" => tbus::cli::FrfModels::Nonlinear,
+        "both" => tbus::cli::FrfModels::Both,
+        other => {
+            return Err(input_err(
+                py,
+                "model",
+                format!("model: `{other}` is not one of linear, nonlinear, both"),
+            ));
+        }
+    };
+    let v = or_default_vehicle(py, vehicle)?;
+    run(py, || {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let file = VehicleFile::new(v.get())?;
+        let c = Common {
+            vehicle: file.0.clone(),
+            speed,
+            ..common_defaults()
+        };
+        let dir = std::env::temp_dir().join(format!(
+            "tbus-py-frf-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::SeqCst)
+        ));
+        std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
+            path: dir.clone(),
+            source,
+        })?;
+        let a = tbus::cli::FrfArgs {
+            input,
+            points,
+            model,
+            out: dir.join("frf.csv"),
+            svg: Some(dir.join("frf.svg")),
+        };
+        let r = tbus::cmd::spectral::frf(&c, &a)
+            .and_then(|line| Ok((line, tbus::output::read_text(&a.out)?)));
+        let _ = std::fs::remove_dir_all(&dir);
+        r
+    })
+}
+
 /// One sweep row: `(ok, metrics, message)`.
 type Row = (bool, Vec<f64>, String);
 
@@ -1054,6 +1224,10 @@ fn _tbus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(spectral, m)?)?;
+    m.add_function(wrap_pyfunction!(comfort, m)?)?;
+    m.add_function(wrap_pyfunction!(wheel_loads, m)?)?;
+    m.add_function(wrap_pyfunction!(psd, m)?)?;
+    m.add_function(wrap_pyfunction!(frf, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_metric_columns, m)?)?;
     Ok(())
