@@ -238,3 +238,50 @@ fn the_default_end_time_follows_the_track_and_a_short_run_leaves_verdicts_undete
     assert!(stderr(&o).contains("--t-end"), "{}", stderr(&o));
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_road_profile_shorter_than_the_run_warns_where_it_ends() {
+    // A 30 m class C road from x = 3 m; at 40 km/h for 9 s the front axle covers
+    // 100 m, so the road ends (x = 33 m) long before the run does. The same road
+    // followed by a step (a discrete obstacle after it) is not a profile ending.
+    let d = temp_dir("profile-end");
+    let road = "name = \"short\"\n[[obstacles]]\nx = 3.0\nlateral = \"both\"\ntype = \"random-iso8608\"\nclass = \"C\"\nlength = 30.0\nseed = 4\nfade = 2.0\n";
+    std::fs::write(d.join("short.toml"), road).unwrap();
+    let o = tbus(
+        &[
+            "linear",
+            "--track",
+            "short.toml",
+            "--t-end",
+            "9",
+            "--out",
+            "x.csv",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("tbus: warning:") && e.contains("road profile ends at x = 33.00 m"),
+        "{e}"
+    );
+    let with_step = format!(
+        "{road}[[obstacles]]\nx = 80.0\nlateral = \"both\"\ntype = \"step\"\nheight = 0.01\nchamfer = 0.01\n"
+    );
+    std::fs::write(d.join("step.toml"), with_step).unwrap();
+    let o = tbus(
+        &[
+            "linear",
+            "--track",
+            "step.toml",
+            "--t-end",
+            "9",
+            "--out",
+            "y.csv",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("road profile ends"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -8,6 +8,7 @@
 //! | road slope under a tyre | – | > [`SLOPE_WARN`] (steeper than 45°) or a vertical face (h jumps) |
 //! | an obstacle no tyre reaches (laterally, or beyond the run) | – | always |
 //! | the shortest road wavelength at the output rate | – | fewer than [`SAMPLES_PER_WAVE`] samples per period |
+//! | a road that ends with a profile (table, random road) before the run ends | – | always, with where and when it ends |
 //! | unstable mode at equilibrium (Re λ > 0) | in every run | in `tbus modes` |
 //! | memory a run holds (study: its histories; influence: one history per thread; mbs: only its times) | more than is available | more than 1 GB |
 //!
@@ -133,7 +134,44 @@ pub fn road(sc: &Scenario, passage: &Passage, radii: &[f64]) -> Result<()> {
     }
     unreached(sc, passage)?;
     wavelengths(sc, passage.track());
+    profile_end(sc, passage);
     Ok(())
+}
+
+/// Warns when the road ends with a profile (a measured or tabulated table, an
+/// ISO 8608 random road) before the run does: from there on the tyres roll on
+/// flat road, which is rarely what a run over a profile means. A road that ends
+/// with discrete obstacles (the paper's track) is followed by flat road by
+/// design.
+fn profile_end(sc: &Scenario, passage: &Passage) {
+    // The end of the whole road, if what ends last there is a profile (a table or
+    // a random road; obstacles after a profile keep the road going).
+    let last = passage
+        .track()
+        .obstacles
+        .iter()
+        .max_by(|a, b| a.road_support().1.total_cmp(&b.road_support().1));
+    let Some(last) = last else {
+        return;
+    };
+    if !matches!(
+        last.shape,
+        road::Shape::Tabulated(_) | road::Shape::RandomIso8608(_)
+    ) {
+        return;
+    }
+    let x_end = last.road_support().1;
+    // The rearmost tyre leaves the profile last.
+    let behind = passage.tyres().iter().map(|t| t.offset).fold(0.0, f64::max);
+    let t_off = passage.motion().time_at(x_end + behind);
+    if t_off.is_finite() && t_off < sc.t_end {
+        warn(format!(
+            "the road profile ends at x = {x_end:.2} m, which the last tyre passes at t = {t_off:.3} s: \
+             the last {:.3} s of the {} s run are on flat road (shorten --t-end or lengthen the profile)",
+            sc.t_end - t_off,
+            sc.t_end
+        ));
+    }
 }
 
 /// Warns about every obstacle that no tyre runs over during the run
