@@ -248,18 +248,7 @@ class Track:
     def from_profile(x: Any, left: Any, right: Any) -> "Track":
         """A measured profile: heights ``left`` and ``right`` (m) at positions
         ``x`` (m, strictly increasing), linear between samples, flat outside."""
-        arrs = []
-        for name, a in (("x", x), ("left", left), ("right", right)):
-            try:
-                v = np.asarray(a, dtype=np.float64)
-            except (TypeError, ValueError) as e:
-                raise InputError(f"{name}: not an array of numbers ({e})", name) from None
-            if v.ndim != 1:
-                raise InputError(f"{name}: expected a 1-D array, got shape {v.shape}", name)
-            bad = np.flatnonzero(~np.isfinite(v))
-            if bad.size:
-                raise InputError(f"{name}[{bad[0]}]: {v[bad[0]]} is not finite", name)
-            arrs.append(v.tolist())
+        arrs = [_signal(name, a) for name, a in (("x", x), ("left", left), ("right", right))]
         if not (len(arrs[0]) == len(arrs[1]) == len(arrs[2])):
             raise InputError("x, left, right: lengths differ", "x")
         return Track(_tbus.Track.from_profile(*arrs))

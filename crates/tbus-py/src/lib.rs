@@ -907,39 +907,50 @@ fn spectral(
 ) -> PyResult<(String, String)> {
     let v = or_default_vehicle(py, vehicle)?;
     run(py, || {
-        use std::sync::atomic::{AtomicUsize, Ordering};
-        static N: AtomicUsize = AtomicUsize::new(0);
         let file = VehicleFile::new(v.get())?;
         let c = Common {
             vehicle: file.0.clone(),
             speed,
             ..common_defaults()
         };
-        let dir = std::env::temp_dir().join(format!(
-            "tbus-py-spectral-{}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::SeqCst)
-        ));
-        std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
-            path: dir.clone(),
-            source,
-        })?;
-        let a = tbus::cli::SpectralArgs {
-            class: cls,
-            n_min,
-            n_max,
-            waviness,
-            points,
-            json: true,
-            out: dir.join("spectral.csv"),
-            model: tbus::cli::FrfModels::Linear,
-            svg: Some(dir.join("spectral.svg")),
-        };
-        let r = tbus::cmd::spectral::spectral(&c, &a)
-            .and_then(|json| Ok((json, tbus::output::read_text(&a.out)?)));
-        let _ = std::fs::remove_dir_all(&dir);
-        r
+        in_temp_dir("spectral", |dir| {
+            let a = tbus::cli::SpectralArgs {
+                class: cls,
+                n_min,
+                n_max,
+                waviness,
+                points,
+                json: true,
+                out: dir.join("spectral.csv"),
+                model: tbus::cli::FrfModels::Linear,
+                svg: Some(dir.join("spectral.svg")),
+            };
+            let json = tbus::cmd::spectral::spectral(&c, &a)?;
+            Ok((json, tbus::output::read_text(&a.out)?))
+        })
     })
+}
+
+/// Runs `f` with a fresh temporary directory (`tbus-py-KIND-PID-N`) for the
+/// files a command writes, and removes it afterwards, whatever `f` returned.
+fn in_temp_dir<T>(
+    kind: &str,
+    f: impl FnOnce(&std::path::Path) -> tbus::error::Result<T>,
+) -> tbus::error::Result<T> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "tbus-py-{kind}-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
+        path: dir.clone(),
+        source,
+    })?;
+    let r = f(&dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    r
 }
 
 /// A `ride` error as the CLI reports it: an input error naming `field`.
@@ -1081,34 +1092,23 @@ fn frf(
     };
     let v = or_default_vehicle(py, vehicle)?;
     run(py, || {
-        use std::sync::atomic::{AtomicUsize, Ordering};
-        static N: AtomicUsize = AtomicUsize::new(0);
         let file = VehicleFile::new(v.get())?;
         let c = Common {
             vehicle: file.0.clone(),
             speed,
             ..common_defaults()
         };
-        let dir = std::env::temp_dir().join(format!(
-            "tbus-py-frf-{}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::SeqCst)
-        ));
-        std::fs::create_dir_all(&dir).map_err(|source| CliError::Write {
-            path: dir.clone(),
-            source,
-        })?;
-        let a = tbus::cli::FrfArgs {
-            input,
-            points,
-            model,
-            out: dir.join("frf.csv"),
-            svg: Some(dir.join("frf.svg")),
-        };
-        let r = tbus::cmd::spectral::frf(&c, &a)
-            .and_then(|line| Ok((line, tbus::output::read_text(&a.out)?)));
-        let _ = std::fs::remove_dir_all(&dir);
-        r
+        in_temp_dir("frf", |dir| {
+            let a = tbus::cli::FrfArgs {
+                input,
+                points,
+                model,
+                out: dir.join("frf.csv"),
+                svg: Some(dir.join("frf.svg")),
+            };
+            let line = tbus::cmd::spectral::frf(&c, &a)?;
+            Ok((line, tbus::output::read_text(&a.out)?))
+        })
     })
 }
 

@@ -231,6 +231,23 @@ pub fn trolleybus_channels(
     Ok(from_histories(h))
 }
 
+/// The number of leading columns of `tb`'s rows that are [`STUDY_COLUMNS`]
+/// (`trolleybus::PAPER_OUTPUTS` come first in every row); an error if they are not.
+fn paper_width(tb: &trolleybus::Trolleybus) -> Result<usize> {
+    let (all, _) = tb.history_columns();
+    let width = STUDY_COLUMNS.len();
+    if all
+        .get(..width)
+        .is_none_or(|c| c.iter().zip(STUDY_COLUMNS).any(|(a, b)| a != b))
+    {
+        return Err(CliError::Model {
+            context: "29-body simulation".into(),
+            reason: format!("the model's first columns are not {STUDY_COLUMNS:?}"),
+        });
+    }
+    Ok(width)
+}
+
 /// An error inside a streamed run: the model's, or the writing of a row.
 enum StreamError {
     Model(trolleybus::TrolleybusError),
@@ -260,18 +277,7 @@ pub fn stream_trolleybus_csv(
     let times = sc.times();
     let opts = sc.integrator.for_vehicle();
     let (columns, width) = if names.is_empty() {
-        let (all, _) = tb.history_columns();
-        // The paper's columns come first (trolleybus::PAPER_OUTPUTS).
-        let width = STUDY_COLUMNS.len();
-        if all
-            .get(..width)
-            .is_none_or(|c| c.iter().zip(STUDY_COLUMNS).any(|(a, b)| a != b))
-        {
-            return Err(CliError::Model {
-                context,
-                reason: format!("the model's first columns are not {STUDY_COLUMNS:?}"),
-            });
-        }
+        let width = paper_width(tb)?;
         (STUDY_COLUMNS.iter().map(|s| s.to_string()).collect(), width)
     } else {
         let (c, _) = tb
@@ -372,18 +378,8 @@ pub fn trolleybus_history_as(
     let passage = sc.passage(tb.road_tyres())?;
     let times = sc.times();
     let opts = sc.integrator.for_vehicle();
-    let (all, _) = tb.history_columns();
-    let width = STUDY_COLUMNS.len();
-    // The paper's columns come first (trolleybus::PAPER_OUTPUTS); only they are kept.
-    if all
-        .get(..width)
-        .is_none_or(|c| c.iter().zip(STUDY_COLUMNS).any(|(a, b)| a != b))
-    {
-        return Err(CliError::Model {
-            context: "29-body simulation".into(),
-            reason: format!("the model's first columns are not {STUDY_COLUMNS:?}"),
-        });
-    }
+    // Only the paper's columns, which come first, are kept.
+    let width = paper_width(tb)?;
     let mut out = History::new(&STUDY_COLUMNS);
     out.t.reserve(times.len());
     out.columns.iter_mut().for_each(|c| c.reserve(times.len()));
