@@ -12,6 +12,7 @@
 //! | [`decay`] | peaks, logarithmic decrement, envelope rate, settling time | `δ = 2πζ/√(1−ζ²)`, `σ = ζω` |
 //! | [`spectrum`] | RMS, mean, dominant frequency | trapezoidal rule; Hann-windowed FFT |
 //! | [`pair`] | max and RMS difference, correlation, time shift | cross-correlation |
+//! | [`stream`] | the same metrics accumulated sample by sample, bounded memory | same sums, same order |
 //!
 //! ```
 //! use compare::{DecayOptions, log_decrement, envelope};
@@ -39,6 +40,7 @@ pub mod extremes;
 pub mod pair;
 pub mod series;
 pub mod spectrum;
+pub mod stream;
 mod summary;
 
 pub use decay::{
@@ -50,4 +52,5 @@ pub use extremes::{Extremes, extremes, extremes_in};
 pub use pair::{Difference, TimeShift, difference, time_shift};
 pub use series::window;
 pub use spectrum::{DominantFrequency, dominant_frequency, mean, rms};
+pub use stream::{DifferenceAcc, ExtremesAcc, RmsAcc, TimeShiftAcc};
 pub use summary::{Summary, summarize};

@@ -156,8 +156,13 @@ pub fn time_shift(
             f64::NEG_INFINITY
         }
     };
-    let lags: Vec<isize> = (-(lmax as isize)..=lmax as isize).collect();
-    let c: Vec<f64> = lags.iter().map(|&k| ncc(k)).collect();
+    let c: Vec<f64> = (-(lmax as isize)..=lmax as isize).map(ncc).collect();
+    refine_shift(&c, lmax, dt)
+}
+
+/// The best lag of the normalised cross-correlations `c` (lags −`lmax` … `lmax`,
+/// spacing `dt`), refined by a parabola through it and its neighbours.
+pub(crate) fn refine_shift(c: &[f64], lmax: usize, dt: f64) -> Result<TimeShift, CompareError> {
     let (ib, &cb) = c
         .iter()
         .enumerate()
@@ -166,7 +171,7 @@ pub fn time_shift(
     if !cb.is_finite() {
         return Err(CompareError::ZeroSignal { what: "time shift" });
     }
-    let mut k = lags[ib] as f64;
+    let mut k = ib as f64 - lmax as f64;
     if ib > 0 && ib + 1 < c.len() && c[ib - 1].is_finite() && c[ib + 1].is_finite() {
         let den = c[ib - 1] - 2.0 * cb + c[ib + 1];
         if den < 0.0 {

@@ -13,6 +13,7 @@
 //! | [`comfort`] | a_w, VDV, running RMS and MTVV, crest factor, the §6.3.3 ratios, Annex C comfort bands, multi-axis totals |
 //! | [`wheel`] | dynamic load coefficient, min/max force, time off the road, lift-offs |
 //! | [`psd`] | Welch PSD (Hann, overlap, detrend), RMS and weighted RMS from a PSD |
+//! | [`stream`] | the weighting, comfort and wheel-load metrics accumulated sample by sample (bounded memory) |
 //!
 //! ```
 //! use ride::{Weighting, RunningRms, comfort_metrics};
@@ -33,6 +34,7 @@ mod error;
 
 pub mod comfort;
 pub mod psd;
+pub mod stream;
 pub mod weighting;
 pub mod wheel;
 
@@ -43,6 +45,7 @@ pub use comfort::{
 };
 pub use error::RideError;
 pub use psd::{Detrend, Psd, WelchOptions, rms_from_psd, weighted_rms_from_psd, welch};
+pub use stream::{ComfortAcc, WeightingStream, WheelLoadAcc};
 pub use weighting::{Weighting, WeightingParams, WeightingPlan};
 pub use wheel::{WheelLoadMetrics, wheel_load_metrics};
 
