@@ -26,6 +26,7 @@ fn main() -> ExitCode {
         Some("python") => step_python(),
         Some("bless") => bless(),
         Some("layering") => layering::check_workspace(&project_root()),
+        Some("golden") => golden::verify_study(&project_root()),
         Some("browser") => {
             let dir = args.get(1).map_or_else(
                 || project_root().join("target").join("xtask-study"),
@@ -35,7 +36,7 @@ fn main() -> ExitCode {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <verify|bless|layering|python|browser [DIR]>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study, python, report.html in a browser)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only\n  python    the Python step of verify only (fresh venv, build, pytest)\n  browser   check DIR/report.html (default target/xtask-study) in headless Chromium"
+                "usage: cargo xtask <verify|bless|layering|golden|python|browser [DIR]>\n  verify    run every check (fmt, clippy, rustdoc, tests, layering, golden study, python, report.html in a browser)\n  bless     rewrite fixtures/golden/ from the default study after review\n  layering  check the crate layering only\n  golden    the golden-study step of verify only\n  python    the Python step of verify only (fresh venv, build, pytest)\n  browser   check DIR/report.html (default target/xtask-study) in headless Chromium"
             );
             return ExitCode::from(2);
         }

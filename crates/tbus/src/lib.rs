@@ -45,6 +45,8 @@ pub mod models;
 #[doc(hidden)]
 pub mod output;
 #[doc(hidden)]
+pub mod pass;
+#[doc(hidden)]
 pub mod progress;
 #[doc(hidden)]
 pub mod provenance;

@@ -6,7 +6,9 @@
 //! the whole run, and the decay of the free response:
 //!
 //! * body coordinates (φ, θ, z) decay in the *final free window*, from the moment the
-//!   last axle leaves the last obstacle to the end of the run;
+//!   last axle leaves the last obstacle to the end of the run (at most
+//!   [`DECAY_WINDOW_MAX`] long; with no obstacle the unsprung ones use the first
+//!   that long of the run);
 //! * unsprung coordinates decay in the free window after their own axle (z1, z2:
 //!   front; z3, φ3: rear) leaves an obstacle, at most [`UNSPRUNG_WINDOW`] long and
 //!   ending before the next obstacle; of those windows the one where the coordinate
@@ -46,8 +48,7 @@ pub const SIMILAR_EXTREME_RATIO: f64 = 0.5;
 /// Noise floor of the peak search (fraction of the largest peak in the window).
 pub const PEAK_FLOOR: f64 = 0.02;
 
-/// The body coordinates; the others are unsprung.
-const SPRUNG: [&str; 3] = ["phi", "theta", "z"];
+pub use crate::pass::{DECAY_WINDOW_MAX, coord_metrics, ride_figures};
 
 /// Decay of one coordinate in one free window.
 #[derive(Debug, Clone, Serialize)]
@@ -428,217 +429,6 @@ pub struct Load {
     pub lift_offs: usize,
 }
 
-/// The comfort figures of the acceleration channels `channels` and the load
-/// figures of every tyre in `static_loads` (name, static force N), for one
-/// model's history `h` (output rate `fs`, Hz). `contact`: use the
-/// `tyre_<n>_contact` columns (the nonlinear model), else F ≤ 0 counts as off
-/// the road.
-pub fn ride_figures(
-    h: &History,
-    fs: f64,
-    channels: &[String],
-    static_loads: &[(String, f64)],
-    contact: bool,
-    model: &str,
-) -> Result<(Option<ComfortTable>, LoadTable)> {
-    let ride_err = |what: String| {
-        move |e: ride::RideError| CliError::Model {
-            context: format!("{model} model, {what}"),
-            reason: e.to_string(),
-        }
-    };
-    let comfort = if fs >= 2.5 * 100.0 {
-        let mut m = BTreeMap::new();
-        let running = ride::RunningRms::default();
-        for c in channels {
-            let x = column(h, c, model)?;
-            let r = ride::weighted_comfort_metrics(x, fs, ride::Weighting::Wk, &running)
-                .map_err(ride_err(c.clone()))?;
-            m.insert(
-                c.clone(),
-                Comfort {
-                    a_w: r.a_w,
-                    vdv: r.vdv,
-                    mtvv: r.mtvv,
-                    peak: r.peak,
-                    crest_factor: r.crest_factor,
-                    mtvv_ratio: r.mtvv_ratio,
-                    vdv_ratio: r.vdv_ratio,
-                    category: r
-                        .categories
-                        .iter()
-                        .map(|k| k.label())
-                        .collect::<Vec<_>>()
-                        .join(" / "),
-                },
-            );
-        }
-        Some(m)
-    } else {
-        None
-    };
-    let mut loads = BTreeMap::new();
-    for (name, static_force) in static_loads {
-        let f = column(h, &format!("tyre_{name}_force"), model)?;
-        let flags: Option<Vec<bool>> = if contact {
-            Some(
-                column(h, &format!("tyre_{name}_contact"), model)?
-                    .iter()
-                    .map(|c| *c > 0.5)
-                    .collect(),
-            )
-        } else {
-            None
-        };
-        let w = ride::wheel_load_metrics(f, fs, *static_force, flags.as_deref())
-            .map_err(ride_err(format!("tyre {name}")))?;
-        loads.insert(
-            format!("tyre_{name}"),
-            Load {
-                static_load: w.static_load,
-                dlc: w.dlc,
-                min: w.min,
-                max: w.max,
-                time_off_road: w.time_off_road,
-                lift_offs: w.lift_offs,
-            },
-        );
-    }
-    Ok((comfort, loads))
-}
-
-fn ctx(model: &str, c: &str) -> String {
-    format!("{model} model, {c}")
-}
-
-/// Centred moving average over `width` seconds (uniform grid assumed), removed.
-fn detrend(t: &[f64], v: &[f64], width: f64) -> Vec<f64> {
-    if t.len() < 3 {
-        return v.to_vec();
-    }
-    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    let half = ((0.5 * width / dt).round() as usize).max(1);
-    let mut prefix = vec![0.0; v.len() + 1];
-    for i in 0..v.len() {
-        prefix[i + 1] = prefix[i] + v[i];
-    }
-    (0..v.len())
-        .map(|i| {
-            let a = i.saturating_sub(half);
-            let b = (i + half + 1).min(v.len());
-            v[i] - (prefix[b] - prefix[a]) / (b - a) as f64
-        })
-        .collect()
-}
-
-fn decay_in(t: &[f64], v: &[f64], t0: f64, t1: f64, detrend_width: Option<f64>) -> Result<Decay> {
-    let (tw, vw) = compare::window(t, v, t0, t1).map_err(CliError::compare("decay window"))?;
-    let vw: Vec<f64> = match detrend_width {
-        Some(w) => detrend(tw, vw, w),
-        None => vw.to_vec(),
-    };
-    // The moving average is exact (linear, time-invariant: a damped exponential keeps
-    // its rate) only where its whole width lies inside the window: search there.
-    let edge = detrend_width.map_or(0.0, |w| 0.5 * w);
-    let opts = compare::DecayOptions::default()
-        .floor_rel(PEAK_FLOOR)
-        .window(t0 + edge, (t1 - edge).max(t0 + edge));
-    let env = if tw.len() >= 3 {
-        compare::envelope(tw, &vw, &opts).ok()
-    } else {
-        None
-    };
-    let dec = if tw.len() >= 3 {
-        compare::log_decrement(tw, &vw, &opts).ok()
-    } else {
-        None
-    };
-    Ok(Decay {
-        t0,
-        t1,
-        envelope_rate: env.map(|e| e.rate),
-        log_decrement: dec.map(|d| d.delta),
-        period: dec.map(|d| d.period),
-        peaks: env.map_or(0, |e| e.peaks),
-    })
-}
-
-/// The free windows (between the end of one event and the start of the next).
-fn free_windows(events: &[AxleEvent], t_end: f64) -> Vec<(String, f64, f64)> {
-    let mut out = Vec::new();
-    for (k, e) in events.iter().enumerate() {
-        let next = events
-            .iter()
-            .skip(k + 1)
-            .map(|n| n.t0)
-            .find(|&s| s >= e.t1)
-            .unwrap_or(t_end);
-        if next > e.t1 {
-            out.push((e.axle.clone(), e.t1, next));
-        }
-    }
-    out
-}
-
-fn own_axle(c: &str) -> &'static str {
-    match c {
-        "z1" | "z2" => "front",
-        _ => "rear",
-    }
-}
-
-/// The metrics of one coordinate `c` of one history (extremes, RMS, decay as in the
-/// module documentation); `model` names it in errors. O(N) in the record length.
-pub fn coord_metrics(
-    t: &[f64],
-    v: &[f64],
-    events: &[AxleEvent],
-    c: &str,
-    model: &str,
-    t_end: f64,
-) -> Result<CoordMetrics> {
-    let e = compare::extremes(t, v).map_err(CliError::compare(ctx(model, c)))?;
-    let rms = compare::rms(t, v).map_err(CliError::compare(ctx(model, c)))?;
-    let windows = free_windows(events, t_end);
-    let decay = if SPRUNG.contains(&c) {
-        let t0 = events.iter().map(|e| e.t1).fold(0.0, f64::max);
-        decay_in(t, v, t0, t_end, None)?
-    } else {
-        let mut best: Option<(f64, Decay)> = None;
-        for (axle, a, b) in windows.iter().filter(|w| w.0 == own_axle(c)) {
-            let b = b.min(a + UNSPRUNG_WINDOW);
-            let amp = compare::extremes_in(t, v, *a, b)
-                .map(|x| x.max_abs())
-                .unwrap_or(0.0);
-            let _ = axle;
-            if best.as_ref().is_none_or(|(m, _)| amp > *m) {
-                best = Some((amp, decay_in(t, v, *a, b, Some(UNSPRUNG_DETREND))?));
-            }
-        }
-        match best {
-            Some((_, d)) => d,
-            None => decay_in(t, v, 0.0, t_end, Some(UNSPRUNG_DETREND))?,
-        }
-    };
-    Ok(CoordMetrics {
-        max: e.max,
-        t_max: e.t_max,
-        min: e.min,
-        t_min: e.t_min,
-        peak_to_peak: e.peak_to_peak,
-        max_abs: e.max_abs(),
-        rms,
-        decay,
-    })
-}
-
-fn column<'a>(h: &'a History, c: &str, model: &str) -> Result<&'a [f64]> {
-    h.column(c).ok_or_else(|| CliError::Model {
-        context: format!("{model} model"),
-        reason: format!("no column `{c}` in its history"),
-    })
-}
-
 /// The comfort and wheel-load tables of report.md.
 fn ride_markdown(r: &Report) -> String {
     let mut s = String::from("\n## Ride comfort (ISO 2631-1)\n\n");
@@ -685,7 +475,9 @@ fn ride_markdown(r: &Report) -> String {
     s
 }
 
-/// Builds the report from the two histories (same output grid) and the modes.
+/// Builds the report from the two histories (same output grid) and the modes:
+/// their rows fed to a [`crate::pass::StudyPass`] (the study itself feeds one as it
+/// runs).
 pub fn build(
     sc: &Scenario,
     coverage: Coverage,
@@ -695,63 +487,48 @@ pub fn build(
     modes: Modes,
     timing: BTreeMap<String, f64>,
 ) -> Result<Report> {
-    let mut metrics = BTreeMap::new();
-    for c in STUDY_COLUMNS {
-        let (a, b) = (column(lin, c, "linear")?, column(non, c, "nonlinear")?);
-        let ml = coord_metrics(&lin.t, a, &events, c, "linear", sc.t_end)?;
-        let mn = coord_metrics(&non.t, b, &events, c, "nonlinear", sc.t_end)?;
-        let d = compare::difference(&lin.t, a, &non.t, b)
-            .map_err(CliError::compare(format!("difference of {c}")))?;
-        let shift = compare::time_shift(&lin.t, a, &non.t, b, 0.2)
-            .ok()
-            .map(|s| s.shift);
-        metrics.insert(
-            c.to_string(),
-            PairMetrics {
-                extreme_ratio: if ml.max_abs > 0.0 {
-                    mn.max_abs / ml.max_abs
-                } else {
-                    f64::NAN
-                },
-                linear: ml,
-                nonlinear: mn,
-                max_abs_diff: d.max_abs_diff,
-                rms_diff: d.rms_diff,
-                rel_rms_diff: d.rel_rms_diff,
-                correlation: d.correlation,
-                time_shift: shift,
-            },
-        );
+    let mut pass = crate::pass::StudyPass::new(sc, &events, lin.len())?;
+    fn cols<'a>(h: &'a History, model: &str) -> Result<Vec<&'a [f64]>> {
+        STUDY_COLUMNS
+            .iter()
+            .map(|c| crate::pass::column(h, c, model))
+            .collect()
     }
-    let mut windows = Vec::new();
-    for (k, e) in events.iter().enumerate() {
-        let t1 = events.get(k + 1).map_or(sc.t_end, |n| n.t0);
-        let mut coordinates = BTreeMap::new();
-        for c in STUDY_COLUMNS {
-            let (a, b) = (column(lin, c, "linear")?, column(non, c, "nonlinear")?);
-            let (Ok(x), Ok(y)) = (
-                compare::extremes_in(&lin.t, a, e.t0, t1),
-                compare::extremes_in(&non.t, b, e.t0, t1),
-            ) else {
-                continue;
-            };
-            coordinates.insert(
-                c.to_string(),
-                WindowExtremes {
-                    linear: [x.max, x.min],
-                    nonlinear: [y.max, y.min],
-                },
-            );
-        }
-        windows.push(Window {
-            axle: e.axle.clone(),
-            t0: e.t0,
-            t1,
-            coordinates,
+    let (a, b) = (cols(lin, "linear")?, cols(non, "nonlinear")?);
+    if lin.t.len() != non.t.len() {
+        return Err(CliError::Model {
+            context: "the study's histories".into(),
+            reason: format!(
+                "{} linear and {} nonlinear samples; both models share one output grid",
+                lin.len(),
+                non.len()
+            ),
         });
     }
+    let (mut ra, mut rb) = ([0.0; 7], [0.0; 7]);
+    for i in 0..lin.len() {
+        for j in 0..7 {
+            ra[j] = a[j][i];
+            rb[j] = b[j][i];
+        }
+        pass.push(lin.t[i], &ra, &rb);
+    }
+    pass.report(sc, coverage, events, modes, timing)
+}
+
+/// The report of a run from its metrics, windows and modes (the conclusions
+/// decided here, the ride figures still empty).
+pub(crate) fn assemble(
+    sc: &Scenario,
+    coverage: Coverage,
+    events: Vec<AxleEvent>,
+    modes: Modes,
+    metrics: BTreeMap<String, PairMetrics>,
+    windows: Vec<Window>,
+    timing: BTreeMap<String, f64>,
+) -> Report {
     let conclusions = conclusions(&metrics, &coverage);
-    Ok(Report {
+    Report {
         scenario: ScenarioFacts {
             track: sc.track_source.clone(),
             speed_kmh: sc.speed_kmh,
@@ -776,7 +553,7 @@ pub fn build(
         comfort_skipped: None,
         loads: BTreeMap::new(),
         timing,
-    })
+    }
 }
 
 /// The paper's conclusions, decided by the metrics where the run covers what they
