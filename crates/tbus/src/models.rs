@@ -249,14 +249,26 @@ fn paper_width(tb: &trolleybus::Trolleybus) -> Result<usize> {
 }
 
 /// An error inside a streamed run: the model's, or the writing of a row.
-enum StreamError {
+pub enum StreamError {
+    /// The model's.
     Model(trolleybus::TrolleybusError),
+    /// The sink's.
     Cli(CliError),
 }
 
 impl From<trolleybus::TrolleybusError> for StreamError {
     fn from(e: trolleybus::TrolleybusError) -> Self {
         StreamError::Model(e)
+    }
+}
+
+impl StreamError {
+    /// The one error of the CLI: the model's named by `context`.
+    pub fn into_cli(self, context: &str) -> CliError {
+        match self {
+            StreamError::Model(e) => CliError::model(context.to_string())(e),
+            StreamError::Cli(e) => e,
+        }
     }
 }
 

@@ -553,7 +553,7 @@ fn publish_dir(files: &[(PathBuf, Vec<u8>)], streams: Vec<(PathBuf, Writer<'_>)>
     let mut names = Vec::with_capacity(paths.len());
     for p in &paths {
         match p.file_name() {
-            Some(n) if parent_of(p) == dir => names.push(n.to_os_string()),
+            Some(n) if parent_of(p) == dir => names.push(n.to_string_lossy().into_owned()),
             _ => {
                 return Err(refuse(
                     p,
@@ -562,62 +562,175 @@ fn publish_dir(files: &[(PathBuf, Vec<u8>)], streams: Vec<(PathBuf, Writer<'_>)>
             }
         }
     }
-    check_out(&dir, OutKind::Dir, &[])?;
-    if let Ok(entries) = std::fs::read_dir(&dir) {
-        let foreign: Vec<String> = entries
-            .filter_map(|e| e.ok())
-            .map(|e| e.file_name())
-            .filter(|n| !names.contains(n))
-            .map(|n| n.to_string_lossy().into_owned())
-            .collect();
-        if !foreign.is_empty() {
-            let shown = foreign
-                .iter()
-                .take(3)
-                .cloned()
-                .collect::<Vec<_>>()
-                .join(", ");
-            let more = if foreign.len() > 3 { ", …" } else { "" };
-            return Err(refuse(
-                &dir,
-                format!(
-                    "holds {} file(s) this run does not write ({shown}{more}); the whole \
-                     directory is replaced, so give a new directory or one holding only \
-                     an earlier result",
-                    foreign.len()
-                ),
-            ));
+    let stage = DirStage::begin(&dir, &names)?;
+    for ((_, bytes), n) in files.iter().zip(&names) {
+        stage.write(n, bytes)?;
+    }
+    for ((_, writer), n) in streams.into_iter().zip(&names[files.len()..]) {
+        stage.write_with(n, writer)?;
+    }
+    stage.publish()
+}
+
+/// A directory result being written: its files go into a fresh sibling
+/// directory `.DIR.tbus-PID.new` (removed on drop, on an error and on an
+/// interrupt), which [`DirStage::publish`] swaps in for `DIR` whole (module
+/// docs). A study streams its CSVs here as the models compute them.
+pub struct DirStage {
+    dir: PathBuf,
+    /// The staging directory (taken by [`DirStage::publish`]).
+    staging: Option<Temp>,
+    /// Its path.
+    path: PathBuf,
+    names: Vec<String>,
+}
+
+impl Drop for DirStage {
+    fn drop(&mut self) {
+        // Not published (an error or an early return): nothing of it stays.
+        if let Some(t) = self.staging.take() {
+            t.remove();
         }
     }
-    let werr = |path: &Path| {
-        let path = path.to_path_buf();
+}
+
+impl DirStage {
+    /// Starts the result `dir` of the files `names` (checked as [`write_all`]
+    /// does: `dir` may exist holding only files of these names).
+    pub fn begin(dir: &Path, names: &[String]) -> Result<Self> {
+        check_out(dir, OutKind::Dir, &[])?;
+        if let Ok(entries) = std::fs::read_dir(dir) {
+            let foreign: Vec<String> = entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| !names.contains(n))
+                .collect();
+            if !foreign.is_empty() {
+                let shown = foreign
+                    .iter()
+                    .take(3)
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                let more = if foreign.len() > 3 { ", …" } else { "" };
+                return Err(refuse(
+                    dir,
+                    format!(
+                        "holds {} file(s) this run does not write ({shown}{more}); the whole \
+                         directory is replaced, so give a new directory or one holding only \
+                         an earlier result",
+                        foreign.len()
+                    ),
+                ));
+            }
+        }
+        let staging = Temp::new(temp_name(dir, "new"));
+        // A leftover of an earlier process with our id (after a kill -9) goes first.
+        let _ = std::fs::remove_dir_all(staging.path());
+        std::fs::create_dir(staging.path()).map_err(|source| CliError::Write {
+            path: staging.path().to_path_buf(),
+            source,
+        })?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            path: staging.path().to_path_buf(),
+            staging: Some(staging),
+            names: names.to_vec(),
+        })
+    }
+
+    /// Where the file `name` of the result is being written.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.path.join(name)
+    }
+
+    fn err(&self, name: &str) -> impl FnOnce(std::io::Error) -> CliError {
+        let path = self.dir.join(name);
         move |source| CliError::Write { path, source }
-    };
-    let staging = Temp::new(temp_name(&dir, "new"));
-    // A leftover of an earlier process with our id (after a kill -9) goes first.
-    let _ = std::fs::remove_dir_all(staging.path());
-    let written = (|| {
-        std::fs::create_dir(staging.path()).map_err(werr(staging.path()))?;
-        for ((p, bytes), n) in files.iter().zip(&names) {
-            write_new(&staging.path().join(n), bytes).map_err(werr(p))?;
-        }
-        for ((p, writer), n) in streams.into_iter().zip(&names[files.len()..]) {
-            write_new_with(&staging.path().join(n), writer).map_err(werr(&p))?;
-        }
-        sync_dir(staging.path());
-        swap_in(staging.path(), &dir).map_err(werr(&dir))
-    })();
-    match written {
-        Ok(_) => {
-            // `staging` now holds the old set, if any: remove it.
-            staging.remove();
-            sync_dir(parent_of(&dir));
+    }
+
+    fn check_name(&self, name: &str) -> Result<()> {
+        if self.names.iter().any(|n| n == name) {
             Ok(())
+        } else {
+            Err(refuse(
+                &self.dir.join(name),
+                "is not one of the files this result was started with",
+            ))
         }
-        Err(e) => {
-            staging.remove();
-            Err(e)
-        }
+    }
+
+    /// Writes the file `name` (one of those given to [`DirStage::begin`]).
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<()> {
+        self.check_name(name)?;
+        write_new(&self.path(name), bytes).map_err(self.err(name))
+    }
+
+    /// Writes the file `name` through `writer` (buffered).
+    pub fn write_with(&self, name: &str, writer: Writer<'_>) -> Result<()> {
+        self.check_name(name)?;
+        write_new_with(&self.path(name), writer).map_err(self.err(name))
+    }
+
+    /// A buffered writer of the file `name`'s body, for rows as they come;
+    /// [`DirStage::finish_with_head`] puts a first line known only at the end
+    /// in front of it.
+    pub fn body(&self, name: &str) -> Result<std::io::BufWriter<File>> {
+        self.check_name(name)?;
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(self.path(&format!("{name}.body")))
+            .map_err(self.err(name))?;
+        Ok(std::io::BufWriter::with_capacity(1 << 16, f))
+    }
+
+    /// The file `name`: `head`, then the body written through [`DirStage::body`]
+    /// (copied once: the file's size is needed twice on disk for a moment, in
+    /// memory not at all).
+    pub fn finish_with_head(
+        &self,
+        name: &str,
+        body: std::io::BufWriter<File>,
+        head: &str,
+    ) -> Result<()> {
+        let body_path = self.path(&format!("{name}.body"));
+        let copied = (|| {
+            let f = body.into_inner().map_err(|e| e.into_error())?;
+            drop(f);
+            let mut out = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(self.path(name))?;
+            out.write_all(head.as_bytes())?;
+            let mut src = File::open(&body_path)?;
+            std::io::copy(&mut src, &mut out)?;
+            out.sync_all()?;
+            std::fs::remove_file(&body_path)
+        })();
+        copied.map_err(self.err(name))
+    }
+
+    /// Swaps the result in for `DIR` in one step (module docs); the old set, if
+    /// any, is removed.
+    pub fn publish(mut self) -> Result<()> {
+        let werr = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| CliError::Write { path, source }
+        };
+        let Some(staging) = self.staging.take() else {
+            return Ok(());
+        };
+        let dir = self.dir.clone();
+        sync_dir(staging.path());
+        let swapped =
+            crate::interrupt::critical(|| swap_in(staging.path(), &dir).map_err(werr(&dir)));
+        // `staging` now holds the old set, if any (or, on an error, the new one):
+        // removed either way.
+        staging.remove();
+        swapped?;
+        sync_dir(parent_of(&dir));
+        Ok(())
     }
 }
 

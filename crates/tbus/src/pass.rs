@@ -188,8 +188,14 @@ impl CoordAcc {
 
     /// The metrics; `c` and `model` name the coordinate in errors.
     pub fn finish(&self, c: &str, model: &str) -> Result<CoordMetrics> {
-        let e = self.ext.finish().map_err(CliError::compare(ctx(model, c)))?;
-        let rms = self.rms.finish().map_err(CliError::compare(ctx(model, c)))?;
+        let e = self
+            .ext
+            .finish()
+            .map_err(CliError::compare(ctx(model, c)))?;
+        let rms = self
+            .rms
+            .finish()
+            .map_err(CliError::compare(ctx(model, c)))?;
         let (t, v) = (&self.kept.0, &self.kept.1);
         let decay = match &self.plan {
             DecayPlan::One(a, b, d) => decay_in(t, v, *a, *b, *d)?,
@@ -399,10 +405,13 @@ impl RideAcc {
         model: &str,
     ) -> Result<Self> {
         let col = |c: &str| -> Result<usize> {
-            names.iter().position(|n| n == c).ok_or_else(|| CliError::Model {
-                context: format!("{model} model"),
-                reason: format!("no column `{c}` in its history"),
-            })
+            names
+                .iter()
+                .position(|n| n == c)
+                .ok_or_else(|| CliError::Model {
+                    context: format!("{model} model"),
+                    reason: format!("no column `{c}` in its history"),
+                })
         };
         let ride_err = |what: String| {
             move |e: ride::RideError| CliError::Model {
@@ -537,4 +546,26 @@ pub fn ride_figures(
         acc.push(&row);
     }
     acc.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detrend_removes_a_slow_line_and_keeps_a_fast_sine() {
+        // v = 0.5 t + 0.01 sin(2π·10 t): a centred 0.1 s average removes the line exactly
+        // (symmetric window) and a whole period of the sine, leaving the sine.
+        let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 1e-3).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&x| 0.5 * x + 0.01 * (2.0 * std::f64::consts::PI * 10.0 * x).sin())
+            .collect();
+        let d = detrend(&t, &v, 0.1);
+        for i in 100..900 {
+            let want = 0.01 * (2.0 * std::f64::consts::PI * 10.0 * t[i]).sin();
+            // a 101-sample window over a 100-sample period leaves ~1 % of the sine
+            assert!((d[i] - want).abs() < 2e-4, "{i}: {} vs {want}", d[i]);
+        }
+    }
 }

@@ -877,23 +877,6 @@ mod tests {
         assert!((p[0].mac.unwrap() - 1.0 / 1.06).abs() < 1e-12);
     }
 
-    #[test]
-    fn detrend_removes_a_slow_line_and_keeps_a_fast_sine() {
-        // v = 0.5 t + 0.01 sin(2π·10 t): a centred 0.1 s average removes the line exactly
-        // (symmetric window) and a whole period of the sine, leaving the sine.
-        let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 1e-3).collect();
-        let v: Vec<f64> = t
-            .iter()
-            .map(|&x| 0.5 * x + 0.01 * (2.0 * std::f64::consts::PI * 10.0 * x).sin())
-            .collect();
-        let d = detrend(&t, &v, 0.1);
-        for i in 100..900 {
-            let want = 0.01 * (2.0 * std::f64::consts::PI * 10.0 * t[i]).sin();
-            // a 101-sample window over a 100-sample period leaves ~1 % of the sine
-            assert!((d[i] - want).abs() < 2e-4, "{i}: {} vs {want}", d[i]);
-        }
-    }
-
     fn damped(zeta: f64, f: f64, a: f64) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..=9000).map(|i| i as f64 * 1e-3).collect();
         let w = 2.0 * std::f64::consts::PI * f;

@@ -171,6 +171,106 @@ fn reduce(t: &[f64], v: &[f64], t0: f64, dt_col: f64) -> Vec<(f64, f64)> {
     out
 }
 
+/// The column width (s) of the min/max reduction of a figure whose time axis
+/// runs from `x0` to `x1` (s): two columns per pixel of a panel.
+pub fn column_width(x0: f64, x1: f64) -> f64 {
+    let (x0, x1) = if x0.is_finite() && x1 > x0 {
+        (x0, x1)
+    } else {
+        (0.0, 1.0)
+    };
+    (x1 - x0) / (2.0 * PANEL_W)
+}
+
+/// A column of a [`Reducer`]: its index, (t, v) of its min and of its max, and
+/// whether the min came first.
+type Column = (f64, (f64, f64), (f64, f64), bool);
+
+/// The min/max reduction of a series sample by sample, for a figure whose time
+/// axis runs from `x0` to `x1` (s): the points [`Figure::render`] draws of the
+/// whole series, plus its first and last sample (which fix the axis range), in
+/// memory bounded by the figure's width, not the record length.
+#[derive(Debug, Clone)]
+pub struct Reducer {
+    t0: f64,
+    dt_col: f64,
+    /// The current column: its index, (t, v) of its min and of its max, and
+    /// the order they were found in.
+    col: Option<Column>,
+    first: Option<(f64, f64)>,
+    last: Option<(f64, f64)>,
+    out: Vec<(f64, f64)>,
+}
+
+impl Reducer {
+    /// A reducer for a time axis from `x0` to `x1` (s).
+    pub fn new(x0: f64, x1: f64) -> Self {
+        Self {
+            t0: x0,
+            dt_col: column_width(x0, x1),
+            col: None,
+            first: None,
+            last: None,
+            out: Vec::new(),
+        }
+    }
+
+    fn close(&mut self) {
+        if let Some((_, lo, hi, min_first)) = self.col.take() {
+            let (a, b) = if min_first { (lo, hi) } else { (hi, lo) };
+            self.out.push(a);
+            if a != b {
+                self.out.push(b);
+            }
+        }
+    }
+
+    /// Adds the sample `v` at time `t` (times increasing).
+    pub fn push(&mut self, t: f64, v: f64) {
+        if self.first.is_none() {
+            self.first = Some((t, v));
+        }
+        self.last = Some((t, v));
+        let c = ((t - self.t0) / self.dt_col).floor();
+        match &mut self.col {
+            Some((k, lo, hi, min_first)) if *k == c => {
+                // Strict comparisons: the first sample of a repeated extreme, as
+                // `reduce`; the earlier of min and max is drawn first.
+                if v < lo.1 {
+                    *lo = (t, v);
+                    *min_first = false;
+                }
+                if v > hi.1 {
+                    *hi = (t, v);
+                    *min_first = true;
+                }
+            }
+            _ => {
+                self.close();
+                self.col = Some((c, (t, v), (t, v), true));
+            }
+        }
+    }
+
+    /// The points kept, as (times, values).
+    pub fn finish(mut self) -> (Vec<f64>, Vec<f64>) {
+        self.close();
+        let mut pts = Vec::with_capacity(self.out.len() + 2);
+        if let Some(f) = self.first
+            && self.out.first() != Some(&f)
+        {
+            pts.push(f);
+        }
+        pts.extend_from_slice(&self.out);
+        if let Some(l) = self.last
+            && pts.last() != Some(&l)
+        {
+            pts.push(l);
+        }
+        pts.into_iter().unzip()
+    }
+}
+
 impl Figure<'_> {
     /// The x range (s) and y range common to all panels, y padded by 5 %.
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
@@ -299,7 +399,7 @@ impl Figure<'_> {
                 s,
                 r#"<rect x="{left:.1}" y="{top:.1}" width="{PANEL_W:.1}" height="{PANEL_H:.1}" fill="none" stroke="black"/>"#
             );
-            let dt_col = (x1 - x0) / (2.0 * PANEL_W);
+            let dt_col = column_width(x0, x1);
             for (j, ser) in p.series.iter().enumerate() {
                 let pts = reduce(ser.t, &ser.v, x0, dt_col);
                 let mut d = String::with_capacity(pts.len() * 16);
@@ -364,6 +464,29 @@ mod tests {
         assert!((t[4] - 8.0).abs() < 1e-12);
         let t = ticks(-12.3, 47.0, 6);
         assert!(t.windows(2).all(|w| ((w[1] - w[0]) - 10.0).abs() < 1e-9));
+    }
+
+    #[test]
+    fn a_reduced_series_draws_the_same_points_as_the_whole_one() {
+        let t: Vec<f64> = (0..20_001).map(|i| i as f64 * 5e-4).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&x| (37.0 * x).sin() + 0.3 * (501.0 * x).cos())
+            .collect();
+        let (x0, x1) = (t[0], t[t.len() - 1]);
+        let mut r = Reducer::new(x0, x1);
+        t.iter().zip(&v).for_each(|(&a, &b)| r.push(a, b));
+        let (rt, rv) = r.finish();
+        assert!(
+            rt.len() < 2 * 2 * PANEL_W as usize + 2,
+            "{} points",
+            rt.len()
+        );
+        // The same axis range, and the same drawn points (samples picked, not
+        // computed: the same values exactly).
+        assert_eq!((rt[0], rt[rt.len() - 1]), (x0, x1));
+        let dt = column_width(x0, x1);
+        assert_eq!(reduce(&rt, &rv, x0, dt), reduce(&t, &v, x0, dt));
     }
 
     #[test]

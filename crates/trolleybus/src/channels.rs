@@ -557,12 +557,60 @@ pub fn seven(
     times: &[f64],
     names: &[&str],
 ) -> Result<Histories, TrolleybusError> {
+    let (cols, units) = seven_columns(layout, names)?;
+    crate::run::collect_rows(cols, units, times.len(), |sink| {
+        seven_rows(model, layout, passage, times, names, sink)?;
+        Ok(crate::RunSummary::default())
+    })
+}
+
+/// The 7-DOF model's channels `names` of a layout (those a 29-body model
+/// computes only are refused).
+fn seven_selection(
+    layout: &Layout,
+    names: &[&str],
+) -> Result<Vec<(Channel, Quantity)>, TrolleybusError> {
     let entries: Vec<_> = layout
         .entries()
         .into_iter()
         .filter(|(c, _)| c.models.linear())
         .collect();
-    let sel = select(entries, names, "7-DOF model")?;
+    select(entries, names, "7-DOF model")
+}
+
+/// Names and units of the columns of [`seven`] and [`seven_rows`] for the
+/// channels `names`.
+///
+/// # Errors
+/// [`TrolleybusError::UnknownChannel`] as [`seven`].
+pub fn seven_columns(
+    layout: &Layout,
+    names: &[&str],
+) -> Result<(Vec<String>, Vec<String>), TrolleybusError> {
+    let sel = seven_selection(layout, names)?;
+    let mut cols: Vec<String> = PAPER_OUTPUTS.iter().map(|s| s.to_string()).collect();
+    let mut units: Vec<String> = PAPER_UNITS.iter().map(|s| s.to_string()).collect();
+    cols.extend(sel.iter().map(|(c, _)| c.name.clone()));
+    units.extend(sel.iter().map(|(c, _)| c.unit.to_string()));
+    Ok((cols, units))
+}
+
+/// As [`seven`], each sample handed to `sink` as it is computed (time, row of
+/// the columns [`seven_columns`]) instead of collected: memory is bounded by
+/// the 7-DOF response's block, not by `times`. The first error of `sink` ends
+/// the run and is returned.
+///
+/// # Errors
+/// As [`seven`], and `sink`'s.
+pub fn seven_rows<E: From<TrolleybusError>>(
+    model: &linear7::Model,
+    layout: &Layout,
+    passage: &road::Passage,
+    times: &[f64],
+    names: &[&str],
+    mut sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    let sel = seven_selection(layout, names).map_err(E::from)?;
     let element = |name: &str| -> Result<&linear7::assemble::Element, TrolleybusError> {
         model
             .element_index(name)
@@ -576,12 +624,12 @@ pub fn seven(
     let mut elements = Vec::with_capacity(sel.len());
     for (_, q) in &sel {
         elements.push(match *q {
-            Quantity::TyreForce(i) => Some(element(&layout.tyres[i].linear7)?),
+            Quantity::TyreForce(i) => Some(element(&layout.tyres[i].linear7).map_err(E::from)?),
             Quantity::SpringTravel(i) | Quantity::SpringForce(i) => {
-                Some(element(&layout.springs[i].linear7)?)
+                Some(element(&layout.springs[i].linear7).map_err(E::from)?)
             }
             Quantity::DamperRate(i) | Quantity::DamperForce(i) => {
-                Some(element(&layout.dampers[i].linear7)?)
+                Some(element(&layout.dampers[i].linear7).map_err(E::from)?)
             }
             _ => None,
         });
@@ -592,27 +640,22 @@ pub fn seven(
             Quantity::SpringTravel(_) | Quantity::SpringForce(_) | Quantity::TyreContact(_)
         )
     });
-    let resp = if need_rates {
-        model.response(passage, times)?
-    } else {
-        model.displacements(passage, times)?
-    };
     let dot = |c: &[f64; 7], q: &[f64; 7]| c.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
-    let n = resp.q.len();
-    let paper: Vec<Vec<f64>> = (0..7)
-        .map(|j| resp.q.iter().map(|q| q[j]).collect())
-        .collect();
     let (cx, cy) = (model.params.cog_x, model.params.cog_y);
-    let mut extra = Vec::with_capacity(sel.len());
-    for ((_, q), el) in sel.iter().zip(&elements) {
-        let col: Vec<f64> = (0..n)
-            .map(|k| {
-                let (qk, qdk, qddk) = (
-                    &resp.q[k],
-                    resp.qd.get(k).copied().unwrap_or([0.0; 7]),
-                    resp.qdd.get(k).copied().unwrap_or([0.0; 7]),
-                );
-                match (*q, el) {
+    let mut row = Vec::with_capacity(7 + sel.len());
+    let mut failed: Option<E> = None;
+    let blocks = model.response_blocks(passage, times, need_rates, 4096, &mut |first, resp| {
+        for l in 0..resp.t.len() {
+            let k = first + l;
+            let (qk, qdk, qddk) = (
+                &resp.q[l],
+                resp.qd.get(l).copied().unwrap_or([0.0; 7]),
+                resp.qdd.get(l).copied().unwrap_or([0.0; 7]),
+            );
+            row.clear();
+            row.extend_from_slice(qk);
+            for ((_, q), el) in sel.iter().zip(&elements) {
+                row.push(match (*q, el) {
                     (Quantity::PointAz(i), _) => {
                         let p = layout.points[i].position;
                         // w = z − x θ + y φ about the sprung CoG.
@@ -637,19 +680,19 @@ pub fn seven(
                     // Stops are 29-body only (filtered above); an element-less
                     // element quantity cannot be selected.
                     _ => f64::NAN,
-                }
-            })
-            .collect();
-        extra.push(col);
+                });
+            }
+            if let Err(e) = sink(resp.t[l], &row) {
+                failed = Some(e);
+                return std::ops::ControlFlow::Break(());
+            }
+        }
+        std::ops::ControlFlow::Continue(())
+    });
+    if let Some(e) = failed {
+        return Err(e);
     }
-    Ok(histories(
-        resp.t.clone(),
-        paper,
-        &sel,
-        extra,
-        mbs::ode::Stats::default(),
-        Vec::new(),
-    ))
+    blocks.map_err(|e| E::from(TrolleybusError::from(e)))
 }
 
 /// Exact vertical accelerations of body points of the 29-body tree from

@@ -1,7 +1,6 @@
 //! `tbus study` (the default): both models over the track, CSV, SVG and reports.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::cli::{Common, StudyArgs};
@@ -39,14 +38,17 @@ fn bands(events: &[AxleEvent]) -> Vec<Band> {
         .collect()
 }
 
-fn mm(h: &History, c: &str) -> Vec<f64> {
-    h.column(c).unwrap_or(&[]).iter().map(|x| x * 1e3).collect()
-}
+/// A plotted coordinate's reduced series (times s, values mm) per model.
+pub type Reduced = BTreeMap<String, (Vec<f64>, Vec<f64>)>;
 
-/// The paper-layout figure (linear left, nonlinear right, same scales) and the overlay.
-pub fn figures(lin: &History, non: &History, events: &[AxleEvent]) -> Vec<(String, String)> {
+/// The paper-layout figure (linear left, nonlinear right, same scales) and the
+/// overlay, from the series [`svg::Reducer`](crate::svg::Reducer) kept (the
+/// points the whole histories would draw).
+pub fn figures(lin: &Reduced, non: &Reduced, events: &[AxleEvent]) -> Vec<(String, String)> {
+    let empty = (Vec::new(), Vec::new());
     let mut out = Vec::new();
     for (c, n, title) in FIGURES {
+        let (l, r) = (lin.get(c).unwrap_or(&empty), non.get(c).unwrap_or(&empty));
         let b = bands(events);
         let paired = Figure {
             title: format!("Fig. {n}: {title}"),
@@ -57,8 +59,8 @@ pub fn figures(lin: &History, non: &History, events: &[AxleEvent]) -> Vec<(Strin
                     title: "linear model".into(),
                     series: vec![Series {
                         name: format!("linear {c}"),
-                        t: &lin.t,
-                        v: mm(lin, c),
+                        t: &l.0,
+                        v: l.1.clone(),
                         color: "#1f4e9c",
                         dashed: false,
                     }],
@@ -68,8 +70,8 @@ pub fn figures(lin: &History, non: &History, events: &[AxleEvent]) -> Vec<(Strin
                     title: "nonlinear model".into(),
                     series: vec![Series {
                         name: format!("nonlinear {c}"),
-                        t: &non.t,
-                        v: mm(non, c),
+                        t: &r.0,
+                        v: r.1.clone(),
                         color: "#b3261e",
                         dashed: false,
                     }],
@@ -87,15 +89,15 @@ pub fn figures(lin: &History, non: &History, events: &[AxleEvent]) -> Vec<(Strin
                 series: vec![
                     Series {
                         name: format!("linear {c}"),
-                        t: &lin.t,
-                        v: mm(lin, c),
+                        t: &l.0,
+                        v: l.1.clone(),
                         color: "#1f4e9c",
                         dashed: false,
                     },
                     Series {
                         name: format!("nonlinear {c}"),
-                        t: &non.t,
-                        v: mm(non, c),
+                        t: &r.0,
+                        v: r.1.clone(),
                         color: "#b3261e",
                         dashed: true,
                     },
@@ -108,13 +110,30 @@ pub fn figures(lin: &History, non: &History, events: &[AxleEvent]) -> Vec<(Strin
     out
 }
 
-/// A study's histories: each model's paper columns, the ride channels
-/// ([`models::ride_channels`]) and the `--outputs` channels it computes.
+/// A study set up to run: the models, the columns of each model's rows and the
+/// analyses' inputs ([`prepare`]).
+pub struct Prepared {
+    tb: trolleybus::Trolleybus,
+    lin_model: linear7::Model,
+    /// The columns of the linear model's rows (the paper's, then the ride
+    /// channels and its `--outputs`).
+    pub lin_columns: Vec<String>,
+    /// The columns of the 29-body model's rows.
+    pub non_columns: Vec<String>,
+    /// The `--outputs` channels of the linear model, in CSV order.
+    pub lin_outputs: Vec<String>,
+    /// The `--outputs` channels of the 29-body model, in CSV order.
+    pub non_outputs: Vec<String>,
+    /// The ride channels (`linear_ride.csv`, `nonlinear_ride.csv`).
+    pub ride: Vec<String>,
+    lin_names: Vec<String>,
+    non_names: Vec<String>,
+    /// The output grid's number of samples.
+    pub samples: usize,
+}
+
+/// A study's results: the report, the SVG series and the page's extras.
 pub struct Computed {
-    /// The linear 7-DOF model's history.
-    pub lin: History,
-    /// The 29-body model's history.
-    pub non: History,
     /// The report.
     pub report: Report,
     /// The `--outputs` channels of the linear model, in CSV order.
@@ -123,20 +142,19 @@ pub struct Computed {
     pub non_outputs: Vec<String>,
     /// The ride channels (`linear_ride.csv`, `nonlinear_ride.csv`).
     pub ride: Vec<String>,
+    /// The plotted coordinates' reduced series, linear and nonlinear.
+    pub reduced: [Reduced; 2],
     /// The 3D scene and mode shapes of `report.html`.
     pub extras: crate::html::Extras,
     /// Wall time spent on `report.html`'s data so far (s).
     pub html_s: f64,
 }
 
-/// Runs both models and builds the report (no files written); `outputs` are the
-/// `--outputs` names (checked against the vehicle's channels before any run).
-pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed> {
-    let start = Instant::now();
-    let pb = crate::progress::bar(4, "study");
+/// Loads the vehicle and builds both models; `outputs` are the `--outputs`
+/// names (checked against the vehicle's channels before any run).
+pub fn prepare(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Prepared> {
     let data = models::vehicle(c)?;
     let params = models::derive_params(&data)?;
-    // The analytical model and the modal analysis run beside the simulation.
     let tb = models::trolleybus_model(&data, trolleybus::Variant::Nonlinear)?;
     let layout = tb.layout().clone();
     let (lin_out, non_out) = crate::cmd::outputs::split(&layout, &tb.channels(), outputs)?;
@@ -153,57 +171,73 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
     let (lin_names, non_names) = (with(&lin_out), with(&non_out));
     models::check_road(&data, sc, &tb.road_tyres())?;
     crate::checks::memory(sc, crate::checks::STUDY_BYTES_PER_SAMPLE, "the study")?;
-    pb.inc(1);
-    let ((lin_res, t_lin), (non_res, t_non, modes_res)) = rayon::join(
-        || {
-            let t0 = Instant::now();
-            let r = models::linear_model(&params).and_then(|m| {
-                models::linear_channels(&m, &layout, sc, &crate::cmd::outputs::refs(&lin_names))
-                    .map(|h| (m, h))
-            });
-            (r, t0.elapsed().as_secs_f64())
-        },
-        || {
-            let t0 = Instant::now();
-            let (h, m) = rayon::join(
-                || models::trolleybus_channels(&tb, sc, &crate::cmd::outputs::refs(&non_names)),
-                // report.html's mode shapes beside the modes (they share nothing).
-                || {
-                    rayon::join(
-                        || models::trolleybus_modes(&tb),
-                        || crate::html::body_modes_on_seven(&tb),
-                    )
-                },
-            );
-            (h, t0.elapsed().as_secs_f64(), m)
-        },
-    );
-    let (modes_res, shapes) = modes_res;
-    let (lin_model, lin) = lin_res?;
-    let non = non_res?;
-    pb.inc(2);
-    let modes = Modes {
-        linear: models::linear_modes(&lin_model),
-        nonlinear: modes_res?,
-        pairs: Vec::new(),
-    };
-    crate::checks::stable(&modes.linear, "linear 7-DOF model")?;
-    crate::checks::stable(&modes.nonlinear, "29-body model")?;
-    pb.inc(1);
+    let lin_model = models::linear_model(&params)?;
+    let (lin_columns, _) =
+        trolleybus::channels::seven_columns(&layout, &crate::cmd::outputs::refs(&lin_names))
+            .map_err(CliError::model("linear 7-DOF response"))?;
+    let (non_columns, _) = tb
+        .channel_columns(&crate::cmd::outputs::refs(&non_names))
+        .map_err(CliError::model("29-body simulation"))?;
+    Ok(Prepared {
+        tb,
+        lin_model,
+        lin_columns,
+        non_columns,
+        lin_outputs: lin_out,
+        non_outputs: non_out,
+        ride,
+        lin_names,
+        non_names,
+        samples: sc.times().len(),
+    })
+}
+
+/// Rows of the linear model handed from its thread to the simulation's, a
+/// block at a time (times, then the rows one after the other).
+type Block = (Vec<f64>, Vec<f64>);
+
+/// Where [`run_prepared`] hands each sample: time, linear row, nonlinear row.
+pub type RowSink<'a> = dyn FnMut(f64, &[f64], &[f64]) -> Result<()> + 'a;
+
+/// Rows per block handed between the threads.
+const BLOCK_ROWS: usize = 1024;
+
+/// Runs both models in step and builds the report (no files written; use
+/// [`run`] for those): [`prepare`] and [`run_prepared`] with no sink.
+pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed> {
+    let prep = prepare(sc, c, outputs)?;
+    run_prepared(sc, prep, &mut |_, _, _| Ok(()))
+}
+
+/// Runs a prepared study: the linear model on a thread of its own, the 29-body
+/// model on this one, the modes beside them; every output sample of both (time,
+/// linear row, nonlinear row: the columns of [`Prepared`]) goes, as the
+/// simulation reaches it, to the report's accumulators ([`crate::pass`]), to the
+/// figures' reducers and to `sink` (the CSV files). Nothing grows with the
+/// record but the output grid itself.
+pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Result<Computed> {
+    let start = Instant::now();
+    let pb = crate::progress::bar(4, "study");
+    let Prepared {
+        tb,
+        lin_model,
+        lin_columns,
+        non_columns,
+        lin_outputs,
+        non_outputs,
+        ride,
+        lin_names,
+        non_names,
+        samples,
+    } = prep;
+    let layout = tb.layout().clone();
+    // Each model over the road with its own tyres (the 29-body model has twin
+    // rear tyres where the 7-DOF one has one per side).
     let passage = sc.passage(lin_model.tyres())?;
+    let non_passage = sc.passage(tb.road_tyres())?;
     let events = axle_events(&passage, sc.t_end);
-    let coverage = report::Coverage {
-        paper_track: sc.track == road::Track::skoda_vyzkum(),
-        last_obstacle_end: crate::scenario::last_obstacle_end(&passage),
-        t_end: sc.t_end,
-    };
-    let mut timing = BTreeMap::new();
-    timing.insert("linear_s".to_string(), t_lin);
-    timing.insert("nonlinear_s".to_string(), t_non);
-    let mut r = report::build(sc, coverage, events, &lin, &non, modes, timing)?;
-    let html_start = Instant::now();
-    let extras = crate::html::extras(&tb, &lin_model, &passage, &lin.t, &mut r.modes, shapes?)?;
-    let html_s = html_start.elapsed().as_secs_f64();
+    let times = sc.times();
+    let mut pass = crate::pass::StudyPass::new(sc, &events, samples)?;
     let az = models::comfort_channels(&layout);
     let lin_static: Vec<(String, f64)> = layout
         .tyres
@@ -216,12 +250,188 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
         .iter()
         .map(|(n, _, f)| (n.clone(), *f))
         .collect();
-    for (model, h, contact, statics) in [
-        ("linear", &lin, false, &lin_static),
-        ("nonlinear", &non, true, &non_static),
-    ] {
-        let (comfort, loads) =
-            report::ride_figures(h, sc.sample_rate, &az, statics, contact, model)?;
+    let mut ride_acc = [
+        crate::pass::RideAcc::new(
+            &lin_columns,
+            sc.sample_rate,
+            &az,
+            &lin_static,
+            false,
+            "linear",
+        )?,
+        crate::pass::RideAcc::new(
+            &non_columns,
+            sc.sample_rate,
+            &az,
+            &non_static,
+            true,
+            "nonlinear",
+        )?,
+    ];
+    let t_last = times.last().copied().unwrap_or(0.0);
+    let plotted: Vec<(usize, crate::svg::Reducer, crate::svg::Reducer)> = FIGURES
+        .iter()
+        .filter_map(|(c, _, _)| {
+            crate::history::STUDY_COLUMNS
+                .iter()
+                .position(|s| s == c)
+                .map(|j| {
+                    (
+                        j,
+                        crate::svg::Reducer::new(times[0], t_last),
+                        crate::svg::Reducer::new(times[0], t_last),
+                    )
+                })
+        })
+        .collect();
+    let mut plotted = plotted;
+    pb.inc(1);
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Block>(2);
+    let lin_width = lin_columns.len();
+    let non_context = format!("29-body simulation ({})", tb.variant().name());
+    let (lin_res, non_res, modes_res) = std::thread::scope(|scope| {
+        let lin_thread = scope.spawn(|| {
+            let t0 = Instant::now();
+            let mut block: Block = (Vec::with_capacity(BLOCK_ROWS), Vec::new());
+            let tx = tx;
+            let r = trolleybus::channels::seven_rows(
+                &lin_model,
+                &layout,
+                &passage,
+                &times,
+                &crate::cmd::outputs::refs(&lin_names),
+                |t, row| -> std::result::Result<(), models::StreamError> {
+                    block.0.push(t);
+                    block.1.extend_from_slice(row);
+                    if block.0.len() == BLOCK_ROWS {
+                        let full = std::mem::replace(
+                            &mut block,
+                            (Vec::with_capacity(BLOCK_ROWS), Vec::new()),
+                        );
+                        // A closed channel: the simulation stopped (its error is
+                        // the one reported).
+                        tx.send(full).map_err(|_| {
+                            models::StreamError::Cli(CliError::Model {
+                                context: "linear 7-DOF response".into(),
+                                reason: "the 29-body run stopped".into(),
+                            })
+                        })?;
+                    }
+                    Ok(())
+                },
+            );
+            if r.is_ok() && !block.0.is_empty() {
+                let _ = tx.send(block);
+            }
+            (
+                r.map_err(|e| e.into_cli("linear 7-DOF response")),
+                t0.elapsed().as_secs_f64(),
+            )
+        });
+        let modes_thread = scope.spawn(|| {
+            rayon::join(
+                || models::trolleybus_modes(&tb),
+                // report.html's mode shapes beside the modes (they share nothing).
+                || crate::html::body_modes_on_seven(&tb),
+            )
+        });
+        let t0 = Instant::now();
+        let opts = sc.integrator.for_vehicle();
+        let (mut current, mut at): (Block, usize) = ((Vec::new(), Vec::new()), 0);
+        let (mut a7, mut b7) = ([0.0; 7], [0.0; 7]);
+        let non_res = tb
+            .simulate_channel_rows(
+                &non_passage,
+                &times,
+                &opts,
+                &crate::cmd::outputs::refs(&non_names),
+                |t, row| -> std::result::Result<(), models::StreamError> {
+                    if at == current.0.len() {
+                        current = rx.recv().map_err(|_| {
+                            models::StreamError::Cli(CliError::Model {
+                                context: "linear 7-DOF response".into(),
+                                reason: "it ended before the 29-body run".into(),
+                            })
+                        })?;
+                        at = 0;
+                    }
+                    let (tl, lin) = (
+                        current.0[at],
+                        &current.1[at * lin_width..(at + 1) * lin_width],
+                    );
+                    at += 1;
+                    if (tl - t).abs() > 1e-9 * t.abs().max(1.0) {
+                        return Err(models::StreamError::Cli(CliError::Model {
+                            context: "the study's output grid".into(),
+                            reason: format!("linear sample at {tl} s against nonlinear at {t} s"),
+                        }));
+                    }
+                    a7.copy_from_slice(&lin[..7]);
+                    b7.copy_from_slice(&row[..7]);
+                    pass.push(t, &a7, &b7);
+                    ride_acc[0].push(lin);
+                    ride_acc[1].push(row);
+                    for (j, rl, rn) in plotted.iter_mut() {
+                        rl.push(t, lin[*j] * 1e3);
+                        rn.push(t, row[*j] * 1e3);
+                    }
+                    sink(t, lin, row).map_err(models::StreamError::Cli)
+                },
+            )
+            .map_err(|e| e.into_cli(&non_context));
+        // The linear thread may wait on a full channel: closing it releases it.
+        drop(rx);
+        let t_non = t0.elapsed().as_secs_f64();
+        let lin_res = lin_thread.join().unwrap_or_else(|_| {
+            (
+                Err(CliError::Model {
+                    context: "linear 7-DOF response".into(),
+                    reason: "its thread panicked".into(),
+                }),
+                0.0,
+            )
+        });
+        let modes_res = modes_thread.join().map_err(|_| CliError::Model {
+            context: "modes".into(),
+            reason: "their thread panicked".into(),
+        });
+        (lin_res, non_res.map(|s| (s, t_non)), modes_res)
+    });
+    // The linear model's own error comes first: the simulation's is then only
+    // that its partner stopped.
+    let (lin_ok, t_lin) = lin_res;
+    lin_ok?;
+    let (summary, t_non) = non_res?;
+    crate::provenance::record_run(
+        &format!("29-body {}", tb.variant().name()),
+        &sc.integrator.for_vehicle(),
+        &summary.stats,
+    );
+    let (modes_res, shapes) = modes_res?;
+    pb.inc(2);
+    let modes = Modes {
+        linear: models::linear_modes(&lin_model),
+        nonlinear: modes_res?,
+        pairs: Vec::new(),
+    };
+    crate::checks::stable(&modes.linear, "linear 7-DOF model")?;
+    crate::checks::stable(&modes.nonlinear, "29-body model")?;
+    pb.inc(1);
+    let coverage = report::Coverage {
+        paper_track: sc.track == road::Track::skoda_vyzkum(),
+        last_obstacle_end: crate::scenario::last_obstacle_end(&passage),
+        t_end: sc.t_end,
+    };
+    let mut timing = BTreeMap::new();
+    timing.insert("linear_s".to_string(), t_lin);
+    timing.insert("nonlinear_s".to_string(), t_non);
+    let mut r = pass.report(sc, coverage, events, modes, timing)?;
+    let html_start = Instant::now();
+    let extras = crate::html::extras(&tb, &lin_model, &passage, &times, &mut r.modes, shapes?)?;
+    let html_s = html_start.elapsed().as_secs_f64();
+    let [lin_ride, non_ride] = ride_acc;
+    for (model, acc) in [("linear", lin_ride), ("nonlinear", non_ride)] {
+        let (comfort, loads) = acc.finish()?;
         match comfort {
             Some(m) => {
                 r.comfort.insert(model.to_string(), m);
@@ -236,114 +446,173 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
         }
         r.loads.insert(model.to_string(), loads);
     }
+    let mut reduced: [Reduced; 2] = [BTreeMap::new(), BTreeMap::new()];
+    for (j, rl, rn) in plotted {
+        let c = crate::history::STUDY_COLUMNS[j].to_string();
+        reduced[0].insert(c.clone(), rl.finish());
+        reduced[1].insert(c, rn.finish());
+    }
     r.timing
         .insert("total_s".into(), start.elapsed().as_secs_f64());
     pb.finish_and_clear();
     Ok(Computed {
-        lin,
-        non,
         report: r,
-        lin_outputs: lin_out,
-        non_outputs: non_out,
+        lin_outputs,
+        non_outputs,
         ride,
+        reduced,
         extras,
         html_s,
     })
 }
 
 /// The names of the paper's columns followed by `outputs` (`all`: every
-/// non-paper column of `h`).
-fn paper_and<'a>(h: &'a History, outputs: &'a [String]) -> Vec<&'a str> {
-    let mut names: Vec<&str> = crate::history::STUDY_COLUMNS.to_vec();
+/// non-paper column of `columns`).
+fn paper_and(columns: &[String], outputs: &[String]) -> Vec<String> {
+    let mut names: Vec<String> = crate::history::STUDY_COLUMNS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     if outputs.iter().any(|n| n == "all") {
-        names.extend(h.names.iter().map(String::as_str).filter(|n| !names_has(n)));
+        names.extend(
+            columns
+                .iter()
+                .filter(|n| !crate::history::STUDY_COLUMNS.contains(&n.as_str()))
+                .cloned(),
+        );
     } else {
-        names.extend(outputs.iter().map(String::as_str));
+        names.extend(outputs.iter().cloned());
     }
     names
 }
 
-/// The CSV of the columns `names` of `h`, written straight from the history.
-fn csv<'a>(h: &'a History, names: Vec<&'a str>) -> crate::output::Writer<'a> {
-    Box::new(move |w| h.write_csv(&names, w))
+/// One CSV file of a study: its name, the model whose rows it takes (0 linear,
+/// 1 nonlinear), the columns (names, and their places in the row).
+struct CsvFile {
+    file: &'static str,
+    model: usize,
+    names: Vec<String>,
+    cols: Vec<usize>,
 }
 
-fn names_has(n: &str) -> bool {
-    crate::history::STUDY_COLUMNS.contains(&n)
+impl CsvFile {
+    fn new(file: &'static str, model: usize, names: Vec<String>, row: &[String]) -> Self {
+        // As `History::write_csv`: a name the rows lack is left out.
+        let (names, cols): (Vec<String>, Vec<usize>) = names
+            .into_iter()
+            .filter_map(|n| row.iter().position(|c| *c == n).map(|j| (n, j)))
+            .unzip();
+        Self {
+            file,
+            model,
+            names,
+            cols,
+        }
+    }
 }
 
-/// `tbus study --out DIR`.
+/// The SVG file names of a study.
+fn svg_names() -> Vec<String> {
+    let mut v = Vec::new();
+    for (c, n, _) in FIGURES {
+        v.push(format!("fig{n}_{c}.svg"));
+        v.push(format!("overlay_{c}.svg"));
+    }
+    v
+}
+
+/// `tbus study --out DIR`: the CSVs are written into the new result directory
+/// as the models compute them, the report, the SVGs and the page after the
+/// run, and the whole set is then swapped in for `DIR`.
 pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
-    let k = compute(sc, c, &a.outputs.outputs)?;
-    let r = k.report;
-    let ride: Vec<&str> = k.ride.iter().map(String::as_str).collect();
-    let (lin_cols, non_cols) = (
-        paper_and(&k.lin, &k.lin_outputs),
-        paper_and(&k.non, &k.non_outputs),
-    );
+    let prep = prepare(sc, c, &a.outputs.outputs)?;
+    let csvs = [
+        CsvFile::new(
+            "linear.csv",
+            0,
+            paper_and(&prep.lin_columns, &prep.lin_outputs),
+            &prep.lin_columns,
+        ),
+        CsvFile::new(
+            "nonlinear.csv",
+            1,
+            paper_and(&prep.non_columns, &prep.non_outputs),
+            &prep.non_columns,
+        ),
+        CsvFile::new("linear_ride.csv", 0, prep.ride.clone(), &prep.lin_columns),
+        CsvFile::new(
+            "nonlinear_ride.csv",
+            1,
+            prep.ride.clone(),
+            &prep.non_columns,
+        ),
+    ];
     let dir = &a.out;
+    let mut names = svg_names();
+    names.extend(["report.json", "report.md", "report.html"].map(String::from));
+    names.extend(csvs.iter().map(|f| f.file.to_string()));
+    let stage = crate::output::DirStage::begin(dir, &names)?;
+    let mut bodies = csvs
+        .iter()
+        .map(|f| stage.body(f.file))
+        .collect::<Result<Vec<_>>>()?;
+    let mut line = String::new();
+    let mut vals = Vec::new();
+    let k = run_prepared(sc, prep, &mut |t, lin, non| {
+        for (f, w) in csvs.iter().zip(bodies.iter_mut()) {
+            let row = if f.model == 0 { lin } else { non };
+            vals.clear();
+            vals.extend(f.cols.iter().map(|&j| row[j]));
+            line.clear();
+            crate::history::push_csv_row(&mut line, t, &vals);
+            std::io::Write::write_all(w, line.as_bytes()).map_err(|source| CliError::Write {
+                path: dir.join(f.file),
+                source,
+            })?;
+        }
+        Ok(())
+    })?;
+    // The provenance (with the integrator's statistics) heads every CSV.
+    let comment = crate::provenance::csv_comment();
+    for (f, w) in csvs.iter().zip(bodies) {
+        let head = comment.clone() + &crate::history::csv_header(&f.names);
+        stage.finish_with_head(f.file, w, &head)?;
+    }
+    let r = k.report;
     let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
     if let Some(p) = crate::provenance::current() {
         crate::provenance::attach(&mut json, &p);
     }
     let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
-    let (lin, non) = (&k.lin, &k.non);
-    let owned = |v: &[&str]| -> Vec<String> { v.iter().map(|s| s.to_string()).collect() };
-    let (lin_names, non_names, ride_names) = (owned(&lin_cols), owned(&non_cols), owned(&ride));
-    let page_files = [
-        crate::html::RunFile {
-            file: "linear.csv",
-            model: "linear",
-            history: lin,
-            names: &lin_names,
-        },
-        crate::html::RunFile {
-            file: "nonlinear.csv",
-            model: "nonlinear",
-            history: non,
-            names: &non_names,
-        },
-        crate::html::RunFile {
-            file: "linear_ride.csv",
-            model: "linear",
-            history: lin,
-            names: &ride_names,
-        },
-        crate::html::RunFile {
-            file: "nonlinear_ride.csv",
-            model: "nonlinear",
-            history: non,
-            names: &ride_names,
-        },
-    ];
-    // report.html is built beside the SVG text (they only read the same data).
-    let (mut files, (page, page_s)) = rayon::join(
-        || {
-            let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-            for (name, svg) in figures(lin, non, &r.scenario.events) {
-                files.push((dir.join(name), svg.into_bytes()));
-            }
-            files
-        },
-        || {
-            let t0 = Instant::now();
-            let page = crate::html::study_page_of(&json, &page_files, &k.extras);
-            (page, t0.elapsed().as_secs_f64())
-        },
+    // report.html from the CSVs just written (read back whole, for now).
+    let t0 = Instant::now();
+    let read = |f: &CsvFile| History::read(&stage.path(f.file));
+    let histories = csvs.iter().map(read).collect::<Result<Vec<_>>>()?;
+    let page_files: Vec<crate::html::RunFile<'_>> = csvs
+        .iter()
+        .zip(&histories)
+        .map(|(f, h)| crate::html::RunFile {
+            file: f.file,
+            model: if f.model == 0 { "linear" } else { "nonlinear" },
+            history: h,
+            names: &f.names,
+        })
+        .collect();
+    let (svgs, page) = rayon::join(
+        || figures(&k.reduced[0], &k.reduced[1], &r.scenario.events),
+        || crate::html::study_page_of(&json, &page_files, &k.extras),
     );
-    files.push((dir.join("report.json"), json.into_bytes()));
-    files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
-    files.push((dir.join("report.html"), page?.into_bytes()));
-    let html_s = k.html_s + page_s;
-    // The CSVs are written row by row from the histories, never built as text.
-    let streams: Vec<(PathBuf, crate::output::Writer<'_>)> = vec![
-        (dir.join("linear.csv"), csv(lin, lin_cols.clone())),
-        (dir.join("nonlinear.csv"), csv(non, non_cols.clone())),
-        (dir.join("linear_ride.csv"), csv(lin, ride.clone())),
-        (dir.join("nonlinear_ride.csv"), csv(non, ride.clone())),
-    ];
-    let n_streams = streams.len();
-    crate::output::write_all_with(&files, streams)?;
+    let page = page?;
+    drop(page_files);
+    drop(histories);
+    let html_s = k.html_s + t0.elapsed().as_secs_f64();
+    for (name, svg) in &svgs {
+        stage.write(name, svg.as_bytes())?;
+    }
+    stage.write("report.json", json.as_bytes())?;
+    stage.write("report.md", report::markdown(&r).as_bytes())?;
+    stage.write("report.html", page.as_bytes())?;
+    stage.publish()?;
 
     let mut s = format!(
         "study: ŠKODA 21 Tr, {} at {} km/h, {} s at {} Hz (linear {:.3} s, nonlinear {:.3} s)\n",
@@ -378,7 +647,7 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
     s += &format!(
         "report.html: {:.3} s of work (mode shapes beside the modes, page beside the SVG output)\nwrote {} files to {}",
         html_s,
-        files.len() + n_streams,
+        names.len(),
         dir.display()
     );
     Ok(s)
