@@ -537,7 +537,9 @@ pub fn write_all_with(
     files: &[(PathBuf, Vec<u8>)],
     streams: Vec<(PathBuf, Writer<'_>)>,
 ) -> Result<()> {
-    crate::interrupt::critical(|| publish_dir(files, streams))
+    // Only the swap is critical (DirStage::publish): an interrupt while the files
+    // are written removes the staging directory and leaves the old set.
+    publish_dir(files, streams)
 }
 
 fn publish_dir(files: &[(PathBuf, Vec<u8>)], streams: Vec<(PathBuf, Writer<'_>)>) -> Result<()> {
