@@ -4,22 +4,17 @@
 //! interpolated either piecewise linearly or by the monotone cubic of
 //! Fritsch–Carlson (PCHIP: node slopes are the weighted harmonic mean of the
 //! adjacent secant slopes, zero at local extrema, so the interpolant never
-//! overshoots the data). Outside [x₀, xₙ₋₁] the declared [`Extrapolation`] applies:
+//! overshoots the data), or by a natural cubic spline — the implementation is
+//! [`road::interp`], shared with road profiles. Outside [x₀, xₙ₋₁] the declared [`Extrapolation`] applies:
 //! continuation with the end slope (`linear`), the end value (`constant`), or an
 //! error naming the element and the time (`error`).
 
 use serde::{Deserialize, Serialize};
 
-/// Interpolation between table nodes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum Interpolation {
-    /// Piecewise linear.
-    #[default]
-    Linear,
-    /// Monotone piecewise cubic Hermite (Fritsch–Carlson).
-    Pchip,
-}
+use road::interp;
+/// Interpolation between table nodes: the one implementation in [`road::interp`]
+/// (`"linear"`, `"pchip"` or `"spline"` in a model file).
+pub use road::interp::Interpolation;
 
 /// Behaviour outside the tabulated range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -50,9 +45,13 @@ pub struct Table {
     /// Behaviour outside [x₀, xₙ₋₁].
     #[serde(default)]
     pub extrapolation: Extrapolation,
-    /// Node slopes (computed by [`Table::prepare`]; not part of the file format).
+    /// Node derivatives of the interpolation (computed by [`Table::prepare`]; not
+    /// part of the file format).
     #[serde(skip)]
     slopes: Vec<f64>,
+    /// Slopes at x₀ and xₙ₋₁, for linear extrapolation (computed by [`Table::prepare`]).
+    #[serde(skip)]
+    ends: (f64, f64),
 }
 
 impl Table {
@@ -70,6 +69,7 @@ impl Table {
             interpolation,
             extrapolation,
             slopes: Vec::new(),
+            ends: (0.0, 0.0),
         };
         t.prepare();
         t
@@ -108,56 +108,13 @@ impl Table {
     /// Computes the node slopes used by interpolation and extrapolation.
     pub fn prepare(&mut self) {
         let n = self.x.len();
-        self.slopes = vec![0.0; n];
         if n < 2 || self.y.len() != n {
+            self.slopes = vec![0.0; n];
+            self.ends = (0.0, 0.0);
             return;
         }
-        let d: Vec<f64> = (0..n - 1)
-            .map(|i| (self.y[i + 1] - self.y[i]) / (self.x[i + 1] - self.x[i]))
-            .collect();
-        match self.interpolation {
-            Interpolation::Linear => {
-                // Only the end slopes matter (for linear extrapolation).
-                self.slopes[0] = d[0];
-                self.slopes[n - 1] = d[n - 2];
-            }
-            Interpolation::Pchip => {
-                if n == 2 {
-                    self.slopes[0] = d[0];
-                    self.slopes[1] = d[0];
-                    return;
-                }
-                for i in 1..n - 1 {
-                    if d[i - 1] * d[i] <= 0.0 {
-                        self.slopes[i] = 0.0;
-                    } else {
-                        let h0 = self.x[i] - self.x[i - 1];
-                        let h1 = self.x[i + 1] - self.x[i];
-                        let w1 = 2.0 * h1 + h0;
-                        let w2 = h1 + 2.0 * h0;
-                        self.slopes[i] = (w1 + w2) / (w1 / d[i - 1] + w2 / d[i]);
-                    }
-                }
-                // Three-point end formula, limited to keep monotonicity (as in MATLAB pchip).
-                let end = |h0: f64, h1: f64, d0: f64, d1: f64| {
-                    let s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
-                    if s * d0 <= 0.0 {
-                        0.0
-                    } else if d0 * d1 <= 0.0 && s.abs() > (3.0 * d0).abs() {
-                        3.0 * d0
-                    } else {
-                        s
-                    }
-                };
-                self.slopes[0] = end(self.x[1] - self.x[0], self.x[2] - self.x[1], d[0], d[1]);
-                self.slopes[n - 1] = end(
-                    self.x[n - 1] - self.x[n - 2],
-                    self.x[n - 2] - self.x[n - 3],
-                    d[n - 2],
-                    d[n - 3],
-                );
-            }
-        }
+        self.slopes = interp::node_derivatives(self.interpolation, &self.x, &self.y);
+        self.ends = interp::end_slopes(self.interpolation, &self.x, &self.y, &self.slopes);
     }
 
     /// Value and slope (y, dy/dx) at `x`; `Err(x)` if x is outside the range and
@@ -166,9 +123,9 @@ impl Table {
         let n = self.x.len();
         if x < self.x[0] || x > self.x[n - 1] {
             let (xe, ye, se) = if x < self.x[0] {
-                (self.x[0], self.y[0], self.slopes[0])
+                (self.x[0], self.y[0], self.ends.0)
             } else {
-                (self.x[n - 1], self.y[n - 1], self.slopes[n - 1])
+                (self.x[n - 1], self.y[n - 1], self.ends.1)
             };
             return match self.extrapolation {
                 Extrapolation::Linear => Ok((ye + se * (x - xe), se)),
@@ -177,29 +134,9 @@ impl Table {
             };
         }
         // Segment i with x[i] ≤ x ≤ x[i+1].
-        let i = self.x.partition_point(|&xi| xi <= x).clamp(1, n - 1) - 1;
-        let h = self.x[i + 1] - self.x[i];
-        let t = (x - self.x[i]) / h;
-        let (y0, y1) = (self.y[i], self.y[i + 1]);
-        match self.interpolation {
-            Interpolation::Linear => Ok((y0 + (y1 - y0) * t, (y1 - y0) / h)),
-            Interpolation::Pchip => {
-                let (m0, m1) = (self.slopes[i] * h, self.slopes[i + 1] * h);
-                let t2 = t * t;
-                let t3 = t2 * t;
-                let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-                let h10 = t3 - 2.0 * t2 + t;
-                let h01 = -2.0 * t3 + 3.0 * t2;
-                let h11 = t3 - t2;
-                let y = h00 * y0 + h10 * m0 + h01 * y1 + h11 * m1;
-                let dy = ((6.0 * t2 - 6.0 * t) * y0
-                    + (3.0 * t2 - 4.0 * t + 1.0) * m0
-                    + (-6.0 * t2 + 6.0 * t) * y1
-                    + (3.0 * t2 - 2.0 * t) * m1)
-                    / h;
-                Ok((y, dy))
-            }
-        }
+        let i = interp::segment(&self.x, x);
+        let s = interp::eval(self.interpolation, &self.x, &self.y, &self.slopes, i, x);
+        Ok((s.y, s.dy))
     }
 }
 
@@ -372,6 +309,56 @@ mod tests {
         let (_, d) = t.eval(2.5).unwrap();
         let fd = (t.eval(2.5 + 1e-5).unwrap().0 - t.eval(2.5 - 1e-5).unwrap().0) / 2e-5;
         assert!((d - fd).abs() < 1e-6);
+    }
+
+    /// The evaluation the former `mbs` copy used (the basis applied to m·h and the
+    /// slope divided by h once), an independent arithmetic for the shared one.
+    fn former_mbs_eval(t: &Table, x: f64) -> (f64, f64) {
+        let n = t.x.len();
+        let i = t.x.partition_point(|&xi| xi <= x).clamp(1, n - 1) - 1;
+        let h = t.x[i + 1] - t.x[i];
+        let u = (x - t.x[i]) / h;
+        let (y0, y1) = (t.y[i], t.y[i + 1]);
+        match t.interpolation {
+            Interpolation::Pchip => {
+                let (m0, m1) = (t.slopes[i] * h, t.slopes[i + 1] * h);
+                let (u2, u3) = (u * u, u * u * u);
+                let y = (2.0 * u3 - 3.0 * u2 + 1.0) * y0
+                    + (u3 - 2.0 * u2 + u) * m0
+                    + (-2.0 * u3 + 3.0 * u2) * y1
+                    + (u3 - u2) * m1;
+                let dy = ((6.0 * u2 - 6.0 * u) * y0
+                    + (3.0 * u2 - 4.0 * u + 1.0) * m0
+                    + (-6.0 * u2 + 6.0 * u) * y1
+                    + (3.0 * u2 - 2.0 * u) * m1)
+                    / h;
+                (y, dy)
+            }
+            _ => (y0 + (y1 - y0) * u, (y1 - y0) / h),
+        }
+    }
+
+    #[test]
+    fn shared_interpolation_equals_the_former_mbs_arithmetic_to_1e_15() {
+        // A damper-like table (N of m/s) with uneven steps and a sign change.
+        let x = vec![-1.2, -0.3, -0.05, 0.0, 0.04, 0.26, 1.1];
+        let y = vec![-9.0e3, -3.1e3, -6.0e2, 0.0, 9.5e2, 2.2e3, 4.0e3];
+        for kind in [Interpolation::Linear, Interpolation::Pchip] {
+            let t = Table::new(x.clone(), y.clone(), kind, Extrapolation::Linear);
+            for k in 0..=2300 {
+                let v = -1.2 + 1e-3 * f64::from(k);
+                let (a, da) = t.eval(v).unwrap();
+                let (b, db) = former_mbs_eval(&t, v);
+                // The two differ only in the order of a few roundings: 1e-15 of the
+                // largest value in the table (9e3 N) bounds them (a handful of ulps).
+                assert!((a - b).abs() <= 1e-15 * 9.0e3, "{kind:?} {v}: {a} vs {b}");
+                // Slopes reach 1.2e4 N·s/m near 0; same reasoning on that scale.
+                assert!(
+                    (da - db).abs() <= 1e-15 * 2.0e4,
+                    "{kind:?} {v}: {da} vs {db}"
+                );
+            }
+        }
     }
 
     #[test]

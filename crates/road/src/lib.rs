@@ -45,6 +45,7 @@
 pub mod coverage;
 pub mod envelope;
 pub mod error;
+pub mod interp;
 pub mod iso8608;
 pub mod measured;
 pub mod opencrg;

@@ -17,33 +17,15 @@
 //!
 //! Outside [u₀, u_n] the profile is flat: a table whose end heights are not zero
 //! makes h jump there (those ends are breakpoints).
+//!
+//! The interpolation itself is [`crate::interp`], shared with the force-law tables
+//! of `mbs` and the trolleybus characteristics.
 
 use crate::error::{RoadError, join};
 use crate::profile::ProfileSample;
 
-/// How a [`Tabulated`] profile interpolates between its points.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Interpolation {
-    /// Broken line.
-    #[default]
-    Linear,
-    /// Monotone piecewise cubic Hermite (Fritsch–Carlson).
-    Pchip,
-    /// Natural cubic spline (C²; nodes are not breakpoints).
-    Spline,
-}
-
-impl Interpolation {
-    /// The TOML spelling: `"linear"`, `"pchip"` or `"spline"`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Interpolation::Linear => "linear",
-            Interpolation::Pchip => "pchip",
-            Interpolation::Spline => "spline",
-        }
-    }
-}
+use crate::interp;
+pub use crate::interp::Interpolation;
 
 /// A tabulated profile. Build with [`Tabulated::new`] or [`Tabulated::from_csv_str`].
 #[derive(Debug, Clone, PartialEq)]
@@ -66,11 +48,7 @@ impl Tabulated {
     /// heights `h` (m, finite, same length).
     pub fn new(u: Vec<f64>, h: Vec<f64>, interpolation: Interpolation) -> Result<Self, RoadError> {
         check_table("", &u, &h)?;
-        let slope = match interpolation {
-            Interpolation::Linear => Vec::new(),
-            Interpolation::Pchip => pchip_slopes(&u, &h),
-            Interpolation::Spline => spline_curvatures(&u, &h),
-        };
+        let slope = interp::node_derivatives(interpolation, &u, &h);
         Ok(Tabulated {
             d: Box::new(TabulatedData {
                 u,
@@ -135,54 +113,19 @@ impl Tabulated {
             return ProfileSample::FLAT;
         }
         // Interval k with u_k ≤ u < u_{k+1}.
-        let k = self.d.u.partition_point(|&x| x <= u) - 1;
-        let (u0, u1) = (self.d.u[k], self.d.u[k + 1]);
-        let (h0, h1) = (self.d.h[k], self.d.h[k + 1]);
-        let dx = u1 - u0;
-        match self.d.interpolation {
-            Interpolation::Linear => {
-                let s = (h1 - h0) / dx;
-                ProfileSample {
-                    h: h0 + s * (u - u0),
-                    dh: s,
-                    ddh: 0.0,
-                }
-            }
-            Interpolation::Pchip => {
-                let (d0, d1) = (self.d.slope[k], self.d.slope[k + 1]);
-                let t = (u - u0) / dx;
-                // Cubic Hermite basis on t ∈ [0, 1].
-                let t2 = t * t;
-                let t3 = t2 * t;
-                let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-                let h10 = t3 - 2.0 * t2 + t;
-                let h01 = -2.0 * t3 + 3.0 * t2;
-                let h11 = t3 - t2;
-                let dh00 = 6.0 * t2 - 6.0 * t;
-                let dh10 = 3.0 * t2 - 4.0 * t + 1.0;
-                let dh01 = -6.0 * t2 + 6.0 * t;
-                let dh11 = 3.0 * t2 - 2.0 * t;
-                let ddh00 = 12.0 * t - 6.0;
-                let ddh10 = 6.0 * t - 4.0;
-                let ddh01 = -12.0 * t + 6.0;
-                let ddh11 = 6.0 * t - 2.0;
-                ProfileSample {
-                    h: h00 * h0 + h10 * dx * d0 + h01 * h1 + h11 * dx * d1,
-                    dh: (dh00 * h0 + dh01 * h1) / dx + dh10 * d0 + dh11 * d1,
-                    ddh: (ddh00 * h0 + ddh01 * h1) / (dx * dx) + (ddh10 * d0 + ddh11 * d1) / dx,
-                }
-            }
-            Interpolation::Spline => {
-                let (m0, m1) = (self.d.slope[k], self.d.slope[k + 1]);
-                let t = u - u0;
-                let c3 = (m1 - m0) / (6.0 * dx);
-                let b = (h1 - h0) / dx - dx * (2.0 * m0 + m1) / 6.0;
-                ProfileSample {
-                    h: h0 + t * (b + t * (0.5 * m0 + t * c3)),
-                    dh: b + t * (m0 + t * 3.0 * c3),
-                    ddh: m0 + t * 6.0 * c3,
-                }
-            }
+        let k = interp::segment(&self.d.u, u);
+        let s = interp::eval(
+            self.d.interpolation,
+            &self.d.u,
+            &self.d.h,
+            &self.d.slope,
+            k,
+            u,
+        );
+        ProfileSample {
+            h: s.y,
+            dh: s.dy,
+            ddh: s.ddy,
         }
     }
 
@@ -231,67 +174,6 @@ fn check_table(path: &str, u: &[f64], h: &[f64]) -> Result<(), RoadError> {
         }
     }
     Ok(())
-}
-
-/// Second derivatives M_i of the natural cubic spline (M_0 = M_n = 0): the
-/// tridiagonal system Δ_{i−1}M_{i−1} + 2(Δ_{i−1} + Δ_i)M_i + Δ_i M_{i+1} =
-/// 6(δ_i − δ_{i−1}) solved by the Thomas algorithm (diagonally dominant: stable
-/// without pivoting).
-fn spline_curvatures(u: &[f64], h: &[f64]) -> Vec<f64> {
-    let n = u.len();
-    let mut m = vec![0.0; n];
-    if n < 3 {
-        return m;
-    }
-    let dx: Vec<f64> = u.windows(2).map(|w| w[1] - w[0]).collect();
-    let del: Vec<f64> = (0..n - 1).map(|k| (h[k + 1] - h[k]) / dx[k]).collect();
-    // Forward sweep over the interior unknowns 1 ..= n − 2.
-    let mut c = vec![0.0; n];
-    let mut d = vec![0.0; n];
-    for i in 1..n - 1 {
-        let a = dx[i - 1];
-        let b = 2.0 * (dx[i - 1] + dx[i]);
-        let cc = dx[i];
-        let r = 6.0 * (del[i] - del[i - 1]);
-        let den = b - a * c[i - 1];
-        c[i] = cc / den;
-        d[i] = (r - a * d[i - 1]) / den;
-    }
-    for i in (1..n - 1).rev() {
-        m[i] = d[i] - c[i] * m[i + 1];
-    }
-    m
-}
-
-/// Fritsch–Carlson node slopes with SciPy's one-sided, shape-preserving end formula.
-fn pchip_slopes(u: &[f64], h: &[f64]) -> Vec<f64> {
-    let n = u.len();
-    let dx: Vec<f64> = u.windows(2).map(|w| w[1] - w[0]).collect();
-    let del: Vec<f64> = (0..n - 1).map(|k| (h[k + 1] - h[k]) / dx[k]).collect();
-    if n == 2 {
-        return vec![del[0], del[0]];
-    }
-    let mut d = vec![0.0; n];
-    for k in 1..n - 1 {
-        if del[k - 1] * del[k] > 0.0 {
-            let w1 = 2.0 * dx[k] + dx[k - 1];
-            let w2 = dx[k] + 2.0 * dx[k - 1];
-            d[k] = (w1 + w2) / (w1 / del[k - 1] + w2 / del[k]);
-        }
-    }
-    let end = |h0: f64, h1: f64, m0: f64, m1: f64| {
-        let d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1);
-        if d.signum() != m0.signum() || m0 == 0.0 {
-            0.0
-        } else if m0.signum() != m1.signum() && d.abs() > 3.0 * m0.abs() {
-            3.0 * m0
-        } else {
-            d
-        }
-    };
-    d[0] = end(dx[0], dx[1], del[0], del[1]);
-    d[n - 1] = end(dx[n - 2], dx[n - 3], del[n - 2], del[n - 3]);
-    d
 }
 
 #[cfg(test)]

@@ -131,15 +131,9 @@ impl BodyData {
     }
 }
 
-/// How a table is interpolated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Interpolation {
-    /// Straight lines between the points.
-    Linear,
-    /// Monotone piecewise cubic Hermite (Fritsch–Carlson), C¹.
-    Pchip,
-}
+/// How a table is interpolated (`"linear"`, `"pchip"` or `"spline"`): the one
+/// implementation in [`road::interp`].
+pub use road::interp::Interpolation;
 
 /// A characteristic f(x), continued outside its range by its end slopes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

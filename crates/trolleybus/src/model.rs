@@ -27,8 +27,8 @@
 use std::collections::BTreeMap;
 
 use mbs::{
-    BodySpec, CoordinateRef, ElementSpec, EquilibriumOptions, Extrapolation, GROUND, Interpolation,
-    JointSpec, Law, MarkerRef, MarkerSpec, Model, ModelSpec, StopTarget, System,
+    BodySpec, CoordinateRef, ElementSpec, EquilibriumOptions, Extrapolation, GROUND, JointSpec,
+    Law, MarkerRef, MarkerSpec, Model, ModelSpec, StopTarget, System,
 };
 use nalgebra::Vector3;
 
@@ -165,10 +165,7 @@ fn mref(body: &str, m: &str) -> MarkerRef {
 }
 
 fn table_law(t: &vd::TableData, mirror: bool) -> Law {
-    let interp = match t.interpolation {
-        vd::Interpolation::Linear => Interpolation::Linear,
-        vd::Interpolation::Pchip => Interpolation::Pchip,
-    };
+    let interp = t.interpolation;
     if mirror {
         // y(x) → −y(−x): force vs compression becomes tension vs extension.
         let x: Vec<f64> = t.x.iter().rev().map(|v| -v).collect();

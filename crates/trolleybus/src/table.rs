@@ -6,35 +6,34 @@
 //! at a local extremum, the shape-preserving three-point rule at the ends), which
 //! is C¹ and reproduces the table at its nodes. Outside the table both continue
 //! as straight lines with the end slope, so the force and its slope are continuous.
+//! `Spline` (natural cubic) is accepted too. The interpolation is [`road::interp`].
 
-use crate::data::{Interpolation, TableData};
+use crate::data::TableData;
+use road::interp;
 
 /// A table ready for evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Characteristic {
     x: Vec<f64>,
     f: Vec<f64>,
-    /// Node slopes (Pchip) or segment slopes (Linear, len n − 1).
-    d: Vec<f64>,
-    kind: Interpolation,
+    /// Node derivatives of the interpolation ([`interp::node_derivatives`]).
+    m: Vec<f64>,
+    /// Slopes at the two ends (the continuation outside the table).
+    ends: (f64, f64),
+    kind: interp::Interpolation,
 }
 
 impl Characteristic {
     /// Prepares a validated table (see [`crate::VehicleData::validate`]).
     #[must_use]
     pub fn new(t: &TableData) -> Characteristic {
-        let n = t.x.len();
-        let secant: Vec<f64> = (0..n - 1)
-            .map(|k| (t.f[k + 1] - t.f[k]) / (t.x[k + 1] - t.x[k]))
-            .collect();
-        let d = match t.interpolation {
-            Interpolation::Linear => secant,
-            Interpolation::Pchip => pchip_slopes(&t.x, &secant),
-        };
+        let m = interp::node_derivatives(t.interpolation, &t.x, &t.f);
+        let ends = interp::end_slopes(t.interpolation, &t.x, &t.f, &m);
         Characteristic {
             x: t.x.clone(),
             f: t.f.clone(),
-            d,
+            m,
+            ends,
             kind: t.interpolation,
         }
     }
@@ -43,10 +42,7 @@ impl Characteristic {
     #[must_use]
     pub fn eval(&self, x: f64) -> (f64, f64) {
         let n = self.x.len();
-        let (d0, dn) = match self.kind {
-            Interpolation::Linear => (self.d[0], self.d[n - 2]),
-            Interpolation::Pchip => (self.d[0], self.d[n - 1]),
-        };
+        let (d0, dn) = self.ends;
         if x <= self.x[0] {
             return (self.f[0] + d0 * (x - self.x[0]), d0);
         }
@@ -55,32 +51,13 @@ impl Characteristic {
         }
         if x.is_nan() {
             // No segment holds a NaN: pass it on (the callers' finiteness checks
-            // report it) instead of indexing before the first segment.
+            // report it) instead of evaluating an end segment.
             return (f64::NAN, f64::NAN);
         }
         // Segment k with x[k] ≤ x < x[k+1].
-        let k = self.x.partition_point(|&xi| xi <= x) - 1;
-        let h = self.x[k + 1] - self.x[k];
-        let s = (x - self.x[k]) / h;
-        match self.kind {
-            Interpolation::Linear => (self.f[k] + self.d[k] * (x - self.x[k]), self.d[k]),
-            Interpolation::Pchip => {
-                let (y0, y1, m0, m1) = (self.f[k], self.f[k + 1], self.d[k], self.d[k + 1]);
-                let s2 = s * s;
-                let s3 = s2 * s;
-                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-                let h10 = s3 - 2.0 * s2 + s;
-                let h01 = -2.0 * s3 + 3.0 * s2;
-                let h11 = s3 - s2;
-                let v = h00 * y0 + h10 * h * m0 + h01 * y1 + h11 * h * m1;
-                let dh00 = 6.0 * s2 - 6.0 * s;
-                let dh10 = 3.0 * s2 - 4.0 * s + 1.0;
-                let dh01 = -6.0 * s2 + 6.0 * s;
-                let dh11 = 3.0 * s2 - 2.0 * s;
-                let dv = (dh00 * y0 + dh01 * y1) / h + dh10 * m0 + dh11 * m1;
-                (v, dv)
-            }
-        }
+        let k = interp::segment(&self.x, x);
+        let s = interp::eval(self.kind, &self.x, &self.f, &self.m, k, x);
+        (s.y, s.dy)
     }
 
     /// The abscissae.
@@ -90,43 +67,10 @@ impl Characteristic {
     }
 }
 
-fn pchip_slopes(x: &[f64], del: &[f64]) -> Vec<f64> {
-    let n = x.len();
-    let mut d = vec![0.0; n];
-    if n == 2 {
-        d[0] = del[0];
-        d[1] = del[0];
-        return d;
-    }
-    let h: Vec<f64> = (0..n - 1).map(|k| x[k + 1] - x[k]).collect();
-    for k in 1..n - 1 {
-        if del[k - 1] * del[k] > 0.0 {
-            let w1 = 2.0 * h[k] + h[k - 1];
-            let w2 = h[k] + 2.0 * h[k - 1];
-            d[k] = (w1 + w2) / (w1 / del[k - 1] + w2 / del[k]);
-        }
-    }
-    d[0] = end_slope(h[0], h[1], del[0], del[1]);
-    d[n - 1] = end_slope(h[n - 2], h[n - 3], del[n - 2], del[n - 3]);
-    d
-}
-
-/// Shape-preserving one-sided three-point slope (Moler, Numerical Computing with MATLAB, pchip).
-fn end_slope(h0: f64, h1: f64, del0: f64, del1: f64) -> f64 {
-    let d = ((2.0 * h0 + h1) * del0 - h0 * del1) / (h0 + h1);
-    if d * del0 <= 0.0 {
-        0.0
-    } else if del0 * del1 <= 0.0 && d.abs() > (3.0 * del0).abs() {
-        3.0 * del0
-    } else {
-        d
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::Source;
+    use crate::data::{Interpolation, Source};
 
     fn table(kind: Interpolation, x: &[f64], f: &[f64]) -> Characteristic {
         Characteristic::new(&TableData {
