@@ -150,17 +150,54 @@ impl History {
             line,
             reason,
         };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-        let Some((h0, header)) = lines.next() else {
+        // The dialect the writer produces, read with the `csv` crate: `,` only, no
+        // quoting (a `"` is part of a field, as before), `\n`-terminated records
+        // (a `\r` before it is whitespace of the last field), lines starting with
+        // `#` skipped, blank lines skipped, fields trimmed with `str::trim`, rows
+        // of any width (a short or long row is reported below, not by the parser).
+        // Comments are recognised here rather than by the parser's `comment`
+        // option, and line numbers come from the record's byte offset: the
+        // parser's own `Position::line` leaves out comment and empty lines, and
+        // the errors must name the line of the file. (The offset is advanced
+        // incrementally, so counting stays linear in the file size.)
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .delimiter(b',')
+            .quoting(false)
+            .terminator(csv::Terminator::Any(b'\n'))
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let bytes = text.as_bytes();
+        let (mut seen, mut line) = (0usize, 1usize);
+        let mut line_at = move |pos: Option<&csv::Position>| {
+            let at = pos.map_or(seen, |p| usize::try_from(p.byte()).unwrap_or(usize::MAX));
+            let at = at.clamp(seen, bytes.len());
+            line += bytes[seen..at].iter().filter(|&&b| b == b'\n').count();
+            // Empty lines the parser skipped before the record.
+            let skipped = bytes[at..].iter().take_while(|&&b| b == b'\n').count();
+            line += skipped;
+            seen = at + skipped;
+            line
+        };
+        let mut records = reader.records().filter_map(|r| match r {
+            Ok(rec) => {
+                let n = line_at(rec.position());
+                if rec[0].starts_with('#') || (rec.len() == 1 && rec[0].trim().is_empty()) {
+                    None
+                } else {
+                    Some(Ok((n, rec)))
+                }
+            }
+            Err(e) => Some(Err(bad(line_at(e.position()), e.to_string()))),
+        });
+        let Some(first) = records.next() else {
             return Err(bad(1, "empty file, expected a header `t,...`".into()));
         };
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let (h_line, header) = first?;
+        let names: Vec<&str> = header.iter().map(str::trim).collect();
         if names.first() != Some(&"t") {
             return Err(bad(
-                h0 + 1,
+                h_line,
                 format!("the first column must be `t`, found `{}`", names[0]),
             ));
         }
@@ -171,7 +208,7 @@ impl History {
         for (k, n) in names.iter().enumerate() {
             if names[..k].contains(n) {
                 return Err(bad(
-                    h0 + 1,
+                    h_line,
                     format!(
                         "column `{n}` appears twice in the header (columns are looked up by name)"
                     ),
@@ -180,9 +217,9 @@ impl History {
         }
         let mut h = History::new(&names[1..]);
         let mut row = vec![0.0; names.len() - 1];
-        for (i, line) in lines {
-            let mut fields = line.split(',');
-            let n = i + 1;
+        for r in records {
+            let (n, rec) = r?;
+            let mut fields = rec.iter();
             let parse = |f: Option<&str>, col: &str| -> Result<f64> {
                 let f = f.ok_or_else(|| bad(n, format!("missing column `{col}`")))?;
                 let x: f64 = f.trim().parse().map_err(|_| {
