@@ -1,11 +1,21 @@
 //! Dense LU factorisation with partial pivoting, in place, without allocation
 //! after construction (the iteration matrix `I − hγJ` of the implicit method
 //! is factored many times during a run).
+//!
+//! Hand-written rather than faer on measurement (`cargo bench -p mbs --bench lu`,
+//! one factorisation + one solve of a half-size Newton matrix, faer's in-place
+//! partial-pivoting LU with its scratch allocated outside the loop; three runs on
+//! the shared 2-core machine, 17 Dec, medians hand / faer): n = 47 (the stiff
+//! chain, the 29-body trolleybus) 22.2 / 18.9 µs, 12.1 / 11.8 µs, 15.2 / 16.6 µs —
+//! a tie within the machine's noise; n = 7 (the 7-DOF sample) 0.41 / 1.21 µs,
+//! 0.240 / 0.670 µs, 0.241 / 0.631 µs — 2.6–3× faster by hand. faer is no better at
+//! the integrators' sizes and slower for small systems, and keeping this code keeps
+//! the implicit integrators' results bit for bit.
 
 /// `P A = L U` of an `n × n` matrix stored column-major; `L` has a unit
 /// diagonal and is stored below it, `U` on and above it.
 #[derive(Debug, Clone)]
-pub(crate) struct Lu {
+pub struct Lu {
     n: usize,
     a: Vec<f64>,
     piv: Vec<usize>,
@@ -13,11 +23,11 @@ pub(crate) struct Lu {
 
 /// The matrix was exactly singular (a zero pivot).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Singular;
+pub struct Singular;
 
 impl Lu {
     /// Storage for an `n × n` factorisation.
-    pub(crate) fn new(n: usize) -> Self {
+    pub fn new(n: usize) -> Self {
         Self {
             n,
             a: vec![0.0; n * n],
@@ -27,7 +37,7 @@ impl Lu {
 
     /// Factors `I − s·J` where `jac` is column-major `n × n` (a
     /// `DMatrix::as_slice()`).
-    pub(crate) fn factor_shifted(&mut self, s: f64, jac: &[f64]) -> Result<(), Singular> {
+    pub fn factor_shifted(&mut self, s: f64, jac: &[f64]) -> Result<(), Singular> {
         let n = self.n;
         for (dst, &src) in self.a.iter_mut().zip(jac) {
             *dst = -s * src;
@@ -38,7 +48,8 @@ impl Lu {
         self.factor_in_place()
     }
 
-    pub(crate) fn factor_in_place(&mut self) -> Result<(), Singular> {
+    /// Factors the matrix filled through [`Lu::matrix_mut`], in place.
+    pub fn factor_in_place(&mut self) -> Result<(), Singular> {
         let n = self.n;
         let a = &mut self.a;
         for k in 0..n {
@@ -81,12 +92,12 @@ impl Lu {
 
     /// The matrix storage (column-major), to fill before
     /// [`Lu::factor_in_place`].
-    pub(crate) fn matrix_mut(&mut self) -> &mut [f64] {
+    pub fn matrix_mut(&mut self) -> &mut [f64] {
         &mut self.a
     }
 
     /// Overwrites `b` with `A⁻¹ b`.
-    pub(crate) fn solve(&self, b: &mut [f64]) {
+    pub fn solve(&self, b: &mut [f64]) {
         let n = self.n;
         let a = &self.a;
         for k in 0..n {

@@ -121,7 +121,9 @@ mod dopri5;
 mod driver;
 mod error;
 mod esdirk;
-mod lu;
+/// The dense LU of the implicit integrators (public only for the `lu` benchmark).
+#[doc(hidden)]
+pub mod lu;
 pub mod samples;
 
 pub use error::OdeError;
