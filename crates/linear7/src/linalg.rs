@@ -1,6 +1,10 @@
 //! Small dense LU factorisation with partial pivoting, real or complex, used for the
 //! 7×7 polynomial-matrix evaluations and the 14×14 system of eq. (13).
-//! (faer is used for the eigenvalue problem; these systems are tiny and hot.)
+//! (faer is used for the eigenvalue problem; these systems are tiny and hot: on
+//! real 7 × 7 systems a hand-written LU factor + solve measured 2.6–3× faster than
+//! faer's in-place partial-pivoting LU, 0.24 against 0.63–0.67 µs median,
+//! `cargo bench -p mbs --bench lu`, 17 Dec; the 14 × 14 complex system was not
+//! measured.)
 
 use num_complex::Complex64;
 use std::ops::{Add, Div, Mul, Neg, Sub};
