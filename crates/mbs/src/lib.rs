@@ -6,10 +6,12 @@
 //! PRI1–3, REV1–3, FIXED), loaded by gravity and force elements
 //! (point-to-point spring-dampers with tables, one-sided stops, bushings,
 //! joint spring-dampers, coordinate couplings, point-contact tyres that can
-//! leave the road). Loops are closed by force elements, never by joints.
+//! leave the road, Maxwell dampers with an internal state). Loops are closed
+//! by force elements, never by joints.
 //!
 //! # The mathematics in brief
-//! The state is `y = [q, q̇]` with q the joint coordinates (minimal: rotations
+//! The state is `y = [q, q̇, z]` with z the force elements' own states (a
+//! Maxwell damper's damper elongation; empty for most models) and q the joint coordinates (minimal: rotations
 //! of BUNC/BSPH are Bryant angles x-y-z, singular only at ±90° of the second
 //! angle, far outside a road vehicle's motion). The equations of motion
 //! `H(q) q̈ = τ(q, q̇, t) − C(q, q̇)` are solved recursively in world-frame
@@ -80,7 +82,9 @@ pub use solve::{jacobian, simulate, system};
 /// their former common path).
 pub mod analysis {
     pub use crate::solve::frequency::{OutputRows, Response, RoadLinearization, linearize_road};
-    pub use crate::solve::linearisation::{Linearization, linearize};
+    pub use crate::solve::linearisation::{
+        Linearization, StateLinearization, linearize, linearize_states,
+    };
     pub use crate::solve::modes::{Mode, modal_analysis};
     pub use crate::solve::statics::{Equilibrium, EquilibriumOptions, static_equilibrium};
 }
@@ -92,8 +96,8 @@ pub mod analysis {
 pub const BRYANT_LIMIT: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 pub use analysis::{
-    Equilibrium, EquilibriumOptions, Linearization, Mode, RoadLinearization, linearize,
-    linearize_road, modal_analysis, static_equilibrium,
+    Equilibrium, EquilibriumOptions, Linearization, Mode, RoadLinearization, StateLinearization,
+    linearize, linearize_road, linearize_states, modal_analysis, static_equilibrium,
 };
 pub use dynamics::{Data, Workspace};
 pub use error::{MbsError, Result};

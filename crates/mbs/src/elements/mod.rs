@@ -21,10 +21,22 @@
 //! | `joint_spring_damper.rs` | spring-damper on one coordinate | 1 |
 //! | `coupling.rs` | linear coupling of two coordinates | 1 |
 //! | `tyre.rs` | vertical point-contact tyre that can lift off | 1 |
+//! | `maxwell.rs` | spring in series with a damper (one internal state) | 1 |
+//!
+//! # Element states
+//! An element may carry internal states of its own (a Maxwell damper's
+//! damper elongation). They are the last block z of the state vector
+//! `y = [q, q̇, z]`; each element owns the slice
+//! `z[state..state + n_states()]`, given out in element order by the
+//! compiler. Its force law reads them (`Inputs::z`, `None` in the static
+//! analyses: every element state at its equilibrium for the current
+//! kinematics) and writes their rates (`Loads::zdot`); its Jacobian rows
+//! fill the blocks `∂Q/∂z`, `∂ż/∂q`, `∂ż/∂z` of [`JacobianRows`].
 
 pub(crate) mod bushing;
 pub(crate) mod coupling;
 pub(crate) mod joint_spring_damper;
+pub(crate) mod maxwell;
 pub(crate) mod spring_damper;
 pub(crate) mod stop;
 pub(crate) mod tyre;
@@ -64,6 +76,7 @@ pub(crate) enum ElementKind {
     JointSpringDamper(joint_spring_damper::JointSpringDamper),
     Coupling(coupling::Coupling),
     Tyre(tyre::Tyre),
+    Maxwell(maxwell::Maxwell),
 }
 
 /// A named element with its first output channel.
@@ -73,6 +86,8 @@ pub(crate) struct Element {
     pub kind: ElementKind,
     /// First output channel of the element.
     pub channel: usize,
+    /// First of the element's internal states in z (see the module docs).
+    pub state: usize,
 }
 
 /// What an evaluation of the force elements reads besides the kinematics:
@@ -91,6 +106,10 @@ pub(crate) struct Inputs<'a> {
     pub contact: &'a [bool],
     /// How tyre contact is decided.
     pub mode: ContactMode,
+    /// Element states z (the end of the state vector `[q, q̇, z]`); `None`:
+    /// every element state at its equilibrium for the current kinematics
+    /// (the static analyses).
+    pub z: Option<&'a [f64]>,
 }
 
 /// Where an evaluation of the force elements writes: external forces on the
@@ -99,13 +118,20 @@ pub(crate) struct Loads<'a> {
     pub ws: &'a mut Workspace,
     pub tau: &'a mut [f64],
     pub out: &'a mut [Channel],
+    /// Rates ż of the element states (same layout as `Inputs::z`).
+    pub zdot: &'a mut [f64],
 }
 
-/// The element Jacobian's accumulators: `∂Q/∂q` and `∂Q/∂q̇` (n × n), and
-/// a sparse row scratch.
+/// The element Jacobian's accumulators: `∂Q/∂q` and `∂Q/∂q̇` (n × n), the
+/// element-state blocks `∂Q/∂z` (n × m), `∂ż/∂q` (m × n) and `∂ż/∂z`
+/// (m × m), and a sparse row scratch. (No element's state rate depends on
+/// q̇ yet; that block of the Jacobian is zero.)
 pub(crate) struct JacobianRows<'a> {
     pub kq: &'a mut DMatrix<f64>,
     pub cv: &'a mut DMatrix<f64>,
+    pub qz: &'a mut DMatrix<f64>,
+    pub zq: &'a mut DMatrix<f64>,
+    pub zz: &'a mut DMatrix<f64>,
     pub row: &'a mut Row,
 }
 
@@ -154,6 +180,9 @@ impl ElementKind {
             ElementSpec::Tyre { .. } => {
                 ElementKind::Tyre(tyre::Tyre::compile(es, p, r, tyre_slot)?)
             }
+            ElementSpec::Maxwell { .. } => {
+                ElementKind::Maxwell(maxwell::Maxwell::compile(es, p, r)?)
+            }
         })
     }
 
@@ -168,11 +197,38 @@ impl ElementKind {
         }
     }
 
+    /// Number of internal states of the element (see the module docs).
+    pub(crate) fn n_states(&self) -> usize {
+        match self {
+            ElementKind::Maxwell(_) => maxwell::Maxwell::STATES,
+            _ => 0,
+        }
+    }
+
+    /// Names of the element's internal states (`name.suffix`).
+    pub(crate) fn state_names(&self, name: &str) -> Vec<String> {
+        match self {
+            ElementKind::Maxwell(_) => vec![format!("{name}.{}", maxwell::STATE)],
+            _ => Vec::new(),
+        }
+    }
+
     /// Completes what depends on the design position (the kinematics at q0 in
-    /// `ws`): default reference lengths.
-    pub(crate) fn at_design_position(&mut self, ws: &Workspace) {
-        if let ElementKind::SpringDamper(s) = self {
-            s.at_design_position(ws);
+    /// `ws`): default reference lengths, and the element's initial states
+    /// `z0` (its slice).
+    pub(crate) fn at_design_position(&mut self, ws: &Workspace, z0: &mut [f64]) {
+        match self {
+            ElementKind::SpringDamper(s) => s.at_design_position(ws),
+            ElementKind::Maxwell(m) => m.at_design_position(ws, z0),
+            _ => {}
+        }
+    }
+
+    /// Writes into `z` (the element's slice) the internal states at which
+    /// they do not change, for the kinematics in `ws` at rest.
+    pub(crate) fn state_equilibrium(&self, ws: &Workspace, z: &mut [f64]) {
+        if let ElementKind::Maxwell(m) = self {
+            m.equilibrium(ws, z);
         }
     }
 }
@@ -195,6 +251,10 @@ impl Element {
                 Ok(())
             }
             ElementKind::Tyre(e) => e.force(name, ch, inp, loads),
+            ElementKind::Maxwell(e) => {
+                e.force(ch, self.state, inp, loads);
+                Ok(())
+            }
         }
     }
 
@@ -220,6 +280,7 @@ impl Element {
             ElementKind::JointSpringDamper(e) => e.jacobian(out[ch], acc),
             ElementKind::Coupling(e) => e.jacobian(acc),
             ElementKind::Tyre(e) => e.jacobian(&at, inp, out[ch], acc),
+            ElementKind::Maxwell(e) => e.jacobian(&at, self.state, acc),
         }
     }
 }
@@ -290,6 +351,22 @@ impl Row {
             self.idx.push(k);
         }
         self.val[k] += v;
+    }
+
+    /// Column `j` of `m` += coef · g.
+    #[inline]
+    pub(crate) fn add_to_column(&self, m: &mut DMatrix<f64>, j: usize, coef: f64) {
+        for &i in &self.idx {
+            m[(i, j)] += coef * self.val[i];
+        }
+    }
+
+    /// Row `i` of `m` += coef · gᵀ.
+    #[inline]
+    pub(crate) fn add_to_row(&self, m: &mut DMatrix<f64>, i: usize, coef: f64) {
+        for &j in &self.idx {
+            m[(i, j)] += coef * self.val[j];
+        }
     }
 
     /// m += coef · g gᵀ.

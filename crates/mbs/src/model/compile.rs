@@ -169,10 +169,40 @@ pub(crate) fn nonneg(path: String, v: f64) -> Result<f64> {
     }
 }
 
-/// Validates a description and builds the model.
+/// Validates a description and builds the model: [`validate`] (names,
+/// masses, inertias, the joint tree), [`lower`] (topological order, bodies,
+/// joints, coordinates, elements with their internal states, preloads) and
+/// [`at_design_position`] (the defaults that need the kinematics at q0).
 pub(crate) fn compile(spec: ModelSpec) -> Result<Model> {
+    let tree = validate(&spec)?;
+    let mut model = lower(spec, &tree)?;
+    at_design_position(&mut model);
+    Ok(model)
+}
+
+/// What validation learns of the joint tree: the joint of every body (spec
+/// order) and the topological order of the bodies.
+pub(crate) struct TreeOrder {
+    joint_of_child: Vec<usize>,
+    order: Vec<usize>,
+}
+
+/// Checks every body, joint and their tree (element descriptions are
+/// checked by their modules while lowering).
+pub(crate) fn validate(spec: &ModelSpec) -> Result<TreeOrder> {
     check_finite("gravity", &spec.gravity)?;
-    // --- bodies
+    let body_index = validate_bodies(spec)?;
+    let joint_of_child = validate_joints(spec, &body_index)?;
+    let order = topological_order(spec, &joint_of_child)?;
+    Ok(TreeOrder {
+        joint_of_child,
+        order,
+    })
+}
+
+/// Names, masses, centres of mass, inertias and marker names of the bodies;
+/// returns the spec index of every body name.
+fn validate_bodies(spec: &ModelSpec) -> Result<HashMap<&str, usize>> {
     let mut body_index: HashMap<&str, usize> = HashMap::new();
     for (i, b) in spec.bodies.iter().enumerate() {
         let path = format!("bodies[{i}]");
@@ -208,7 +238,12 @@ pub(crate) fn compile(spec: ModelSpec) -> Result<Model> {
             }
         }
     }
-    // --- joints: one per body, tree from ground
+    Ok(body_index)
+}
+
+/// One joint per body, names known, initial values of the right length;
+/// returns the joint of every body (spec order).
+fn validate_joints(spec: &ModelSpec, body_index: &HashMap<&str, usize>) -> Result<Vec<usize>> {
     let mut joint_of_child: Vec<Option<usize>> = vec![None; spec.bodies.len()];
     let mut joint_names = HashMap::new();
     for (j, js) in spec.joints.iter().enumerate() {
@@ -259,24 +294,29 @@ pub(crate) fn compile(spec: ModelSpec) -> Result<Model> {
             check_finite(&format!("{path}.{field}"), v)?;
         }
     }
-    for (i, b) in spec.bodies.iter().enumerate() {
-        if joint_of_child[i].is_none() {
-            return Err(MbsError::Topology {
+    joint_of_child
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            j.ok_or_else(|| MbsError::Topology {
                 message: format!(
                     "body `{}` (bodies[{i}]) has no joint; give it one (FIXED for none)",
-                    b.name
+                    spec.bodies[i].name
                 ),
-            });
-        }
-    }
-    // Topological order from the ground (depth first: every parent before its children).
+            })
+        })
+        .collect()
+}
+
+/// Topological order from the ground (depth first: every parent before its
+/// children); a cycle is an error.
+fn topological_order(spec: &ModelSpec, joint_of_child: &[usize]) -> Result<Vec<usize>> {
     let mut order: Vec<usize> = Vec::with_capacity(spec.bodies.len());
     let mut frontier: Vec<&str> = vec![GROUND];
     let mut placed = vec![false; spec.bodies.len()];
     while let Some(parent) = frontier.pop() {
         for (i, _) in spec.bodies.iter().enumerate() {
-            let j = joint_of_child[i].unwrap_or(0);
-            if !placed[i] && spec.joints[j].parent == parent {
+            if !placed[i] && spec.joints[joint_of_child[i]].parent == parent {
                 placed[i] = true;
                 order.push(i);
                 frontier.push(spec.bodies[i].name.as_str());
@@ -294,91 +334,151 @@ pub(crate) fn compile(spec: ModelSpec) -> Result<Model> {
             ),
         });
     }
-    // Keep parents before children at equal depth too: a stable order by
-    // discovery is already topological.
-    let mut new_index = vec![NONE; spec.bodies.len()];
-    for (k, &i) in order.iter().enumerate() {
-        new_index[i] = k;
-    }
+    // A stable order by discovery is already topological.
+    Ok(order)
+}
+
+/// The joints lowered into coordinates, in body (topological) order.
+struct Coordinates {
+    joints: Vec<Joint>,
+    dofs: Vec<Dof>,
+    q0: Vec<f64>,
+    v0: Vec<f64>,
+    names: Vec<String>,
+    /// Last coordinate of the nearest ancestor-or-self joint with freedoms, per body.
+    last_dof: Vec<usize>,
+}
+
+/// Lowers a validated description into the model (the design-position
+/// defaults still open).
+fn lower(spec: ModelSpec, tree: &TreeOrder) -> Result<Model> {
     let ground_markers: Vec<Marker> = spec
         .ground_markers
         .iter()
         .enumerate()
         .map(|(k, m)| marker_from(&format!("ground_markers[{k}]"), m))
         .collect::<Result<_>>()?;
-    let mut bodies = Vec::with_capacity(order.len());
-    for &i in &order {
-        let b = &spec.bodies[i];
-        let markers = b
-            .markers
-            .iter()
-            .enumerate()
-            .map(|(k, m)| marker_from(&format!("bodies[{i}].markers[{k}]"), m))
-            .collect::<Result<_>>()?;
-        let flat: Vec<f64> = b.inertia.iter().flatten().copied().collect();
-        bodies.push(Body {
-            name: b.name.clone(),
-            mass: b.mass,
-            com: v3(&b.com),
-            inertia: M3::from_row_slice(&flat),
-            markers,
-        });
-    }
-    let name_to_new: HashMap<String, usize> = bodies
+    let bodies = lower_bodies(&spec, &tree.order)?;
+    let c = lower_joints(&spec, tree, &ground_markers, &bodies)?;
+    let body_index = bodies
         .iter()
         .enumerate()
         .map(|(k, b)| (b.name.clone(), k))
         .collect();
-    let find_marker = |path: &str, body: usize, marker: &Option<String>| {
-        find_marker(&ground_markers, &bodies, path, body, marker)
+    let resolver = Resolver {
+        ground_markers: &ground_markers,
+        bodies: &bodies,
+        joints: &c.joints,
+        body_index: &body_index,
     };
-    let mut joints = Vec::with_capacity(order.len());
-    let mut dofs: Vec<Dof> = Vec::new();
-    let mut q0 = Vec::new();
-    let mut v0 = Vec::new();
-    let mut coordinate_names = Vec::new();
-    // Last coordinate of the nearest ancestor-or-self joint with freedoms, per body.
-    let mut last_dof = vec![NONE; order.len()];
-    for (k, &i) in order.iter().enumerate() {
-        let j = joint_of_child[i].unwrap_or(0);
+    let mut el = lower_elements(&spec, &resolver)?;
+    apply_preloads(&spec, &el.names, &mut el.elements)?;
+    let tree = Tree::new(&bodies, &c.joints, &c.dofs);
+    Ok(Model {
+        name: spec.name.clone(),
+        gravity: v3(&spec.gravity),
+        bodies,
+        joints: c.joints,
+        dofs: c.dofs,
+        elements: el.elements,
+        q0: c.q0,
+        v0: c.v0,
+        z0: vec![0.0; el.n_states],
+        coordinate_names: c.names,
+        channel_names: el.channel_names,
+        tyres: el.tyres,
+        body_last_dof: c.last_dof,
+        tree,
+        spec,
+    })
+}
+
+/// The bodies in topological order, markers compiled.
+fn lower_bodies(spec: &ModelSpec, order: &[usize]) -> Result<Vec<Body>> {
+    order
+        .iter()
+        .map(|&i| {
+            let b = &spec.bodies[i];
+            let markers = b
+                .markers
+                .iter()
+                .enumerate()
+                .map(|(k, m)| marker_from(&format!("bodies[{i}].markers[{k}]"), m))
+                .collect::<Result<_>>()?;
+            let flat: Vec<f64> = b.inertia.iter().flatten().copied().collect();
+            Ok(Body {
+                name: b.name.clone(),
+                mass: b.mass,
+                com: v3(&b.com),
+                inertia: M3::from_row_slice(&flat),
+                markers,
+            })
+        })
+        .collect()
+}
+
+/// The joints with their frames, and the coordinates with their tree
+/// parents, names and initial values.
+fn lower_joints(
+    spec: &ModelSpec,
+    tree: &TreeOrder,
+    ground_markers: &[Marker],
+    bodies: &[Body],
+) -> Result<Coordinates> {
+    let name_to_new: HashMap<&str, usize> = bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| (b.name.as_str(), k))
+        .collect();
+    let find_marker = |path: &str, body: usize, marker: &Option<String>| {
+        find_marker(ground_markers, bodies, path, body, marker)
+    };
+    let n_bodies = tree.order.len();
+    let mut c = Coordinates {
+        joints: Vec::with_capacity(n_bodies),
+        dofs: Vec::new(),
+        q0: Vec::new(),
+        v0: Vec::new(),
+        names: Vec::new(),
+        last_dof: vec![NONE; n_bodies],
+    };
+    for (k, &i) in tree.order.iter().enumerate() {
+        let j = tree.joint_of_child[i];
         let js = &spec.joints[j];
         let path = format!("joints[{j}]");
         let parent = if js.parent == GROUND {
             NONE
         } else {
-            name_to_new[&js.parent]
+            name_to_new[js.parent.as_str()]
         };
         let (pos_p, rot_p) =
             find_marker(&format!("{path}.parent_marker"), parent, &js.parent_marker)?;
         let (pos_c, rot_c) = find_marker(&format!("{path}.child_marker"), k, &js.child_marker)?;
         let n = js.kind.dof();
-        let dof_start = dofs.len();
+        let dof_start = c.dofs.len();
         let mut prev = if parent == NONE {
             NONE
         } else {
-            last_dof[parent]
+            c.last_dof[parent]
         };
         for (f, suffix) in js.kind.freedoms().iter().zip(js.kind.coordinate_names()) {
-            dofs.push(Dof {
+            c.dofs.push(Dof {
                 body: k,
                 freedom: *f,
                 parent: prev,
             });
-            prev = dofs.len() - 1;
-            coordinate_names.push(format!("{}.{}", js.name, suffix));
+            prev = c.dofs.len() - 1;
+            c.names.push(format!("{}.{}", js.name, suffix));
         }
-        last_dof[k] = prev;
-        if js.q0.is_empty() {
-            q0.extend(std::iter::repeat_n(0.0, n));
-        } else {
-            q0.extend_from_slice(&js.q0);
+        c.last_dof[k] = prev;
+        for (dst, src) in [(&mut c.q0, &js.q0), (&mut c.v0, &js.v0)] {
+            if src.is_empty() {
+                dst.extend(std::iter::repeat_n(0.0, n));
+            } else {
+                dst.extend_from_slice(src);
+            }
         }
-        if js.v0.is_empty() {
-            v0.extend(std::iter::repeat_n(0.0, n));
-        } else {
-            v0.extend_from_slice(&js.v0);
-        }
-        joints.push(Joint {
+        c.joints.push(Joint {
             name: js.name.clone(),
             kind: js.kind,
             parent,
@@ -390,39 +490,62 @@ pub(crate) fn compile(spec: ModelSpec) -> Result<Model> {
             ndof: n,
         });
     }
-    // --- elements, each validated by its module
-    let resolver = Resolver {
-        ground_markers: &ground_markers,
-        bodies: &bodies,
-        joints: &joints,
-        body_index: &name_to_new,
+    Ok(c)
+}
+
+/// The compiled elements with their channels, tyre slots and internal-state
+/// slices.
+struct Elements {
+    elements: Vec<Element>,
+    channel_names: Vec<String>,
+    tyres: Vec<usize>,
+    n_states: usize,
+    /// Element index by name.
+    names: HashMap<String, usize>,
+}
+
+/// Every element validated and compiled by its module.
+fn lower_elements(spec: &ModelSpec, resolver: &Resolver) -> Result<Elements> {
+    let mut el = Elements {
+        elements: Vec::with_capacity(spec.elements.len()),
+        channel_names: Vec::new(),
+        tyres: Vec::new(),
+        n_states: 0,
+        names: HashMap::new(),
     };
-    let mut elements = Vec::with_capacity(spec.elements.len());
-    let mut channel_names = Vec::new();
-    let mut tyres = Vec::new();
-    let mut element_names = HashMap::new();
     for (e, es) in spec.elements.iter().enumerate() {
         let p = format!("elements[{e}]");
         let name = es.name().to_string();
-        if element_names.insert(name.clone(), e).is_some() {
+        if el.names.insert(name.clone(), e).is_some() {
             return Err(invalid(
                 format!("{p}.name"),
                 format!("duplicate element name `{name}`"),
             ));
         }
-        let channel = channel_names.len();
-        let kind = ElementKind::compile(es, &p, &resolver, tyres.len())?;
+        let channel = el.channel_names.len();
+        let kind = ElementKind::compile(es, &p, resolver, el.tyres.len())?;
         if matches!(kind, ElementKind::Tyre(_)) {
-            tyres.push(elements.len());
+            el.tyres.push(el.elements.len());
         }
-        channel_names.extend(kind.channel_names(&name));
-        elements.push(Element {
+        el.channel_names.extend(kind.channel_names(&name));
+        let state = el.n_states;
+        el.n_states += kind.n_states();
+        el.elements.push(Element {
             name,
             kind,
             channel,
+            state,
         });
     }
-    // --- preloads on bushings and tyres
+    Ok(el)
+}
+
+/// Adds the `preloads` to their bushings and tyres.
+fn apply_preloads(
+    spec: &ModelSpec,
+    element_names: &HashMap<String, usize>,
+    elements: &mut [Element],
+) -> Result<()> {
     for (i, pl) in spec.preloads.iter().enumerate() {
         let p = format!("preloads[{i}]");
         let e = *element_names
@@ -484,30 +607,20 @@ pub(crate) fn compile(spec: ModelSpec) -> Result<Model> {
             }
         }
     }
-    let tree = Tree::new(&bodies, &joints, &dofs);
-    let mut model = Model {
-        name: spec.name.clone(),
-        gravity: v3(&spec.gravity),
-        bodies,
-        joints,
-        dofs,
-        elements,
-        q0,
-        v0,
-        coordinate_names,
-        channel_names,
-        tyres,
-        body_last_dof: last_dof,
-        tree,
-        spec,
-    };
-    // Defaults that depend on the design position (spring reference lengths).
-    let mut ws = crate::dynamics::Workspace::new(&model);
-    let q0 = model.q0.clone();
-    let zero = vec![0.0; q0.len()];
-    ws.kinematics(&model, &q0, &zero);
+    Ok(())
+}
+
+/// The defaults that depend on the design position (the joints at q0, at
+/// rest): spring and Maxwell reference lengths, the initial element states.
+fn at_design_position(model: &mut Model) {
+    let mut ws = crate::dynamics::Workspace::new(model);
+    let zero = vec![0.0; model.q0.len()];
+    ws.kinematics(model, &model.q0, &zero);
+    let mut z0 = std::mem::take(&mut model.z0);
     for el in &mut model.elements {
-        el.kind.at_design_position(&ws);
+        let n = el.kind.n_states();
+        el.kind
+            .at_design_position(&ws, &mut z0[el.state..el.state + n]);
     }
-    Ok(model)
+    model.z0 = z0;
 }

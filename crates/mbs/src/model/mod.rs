@@ -83,6 +83,8 @@ pub struct Model {
     pub(crate) elements: Vec<Element>,
     pub(crate) q0: Vec<f64>,
     pub(crate) v0: Vec<f64>,
+    /// Initial element states z0 (see [`Model::n_states`]).
+    pub(crate) z0: Vec<f64>,
     pub(crate) coordinate_names: Vec<String>,
     pub(crate) channel_names: Vec<String>,
     /// Element index of each tyre, in tyre-slot order.
@@ -202,9 +204,30 @@ impl Model {
         &self.spec
     }
 
-    /// Number of degrees of freedom n (state dimension is 2n: `[q, q̇]`).
+    /// Number of degrees of freedom n.
     pub fn dof(&self) -> usize {
         self.dofs.len()
+    }
+
+    /// Number m of element states z (a Maxwell damper has one). The state
+    /// vector is `y = [q, q̇, z]`, of dimension `2n + m`: the coordinates,
+    /// their rates, then every element's internal states in element order.
+    pub fn n_states(&self) -> usize {
+        self.z0.len()
+    }
+
+    /// State dimension `2n + m`.
+    pub fn state_dim(&self) -> usize {
+        2 * self.dof() + self.n_states()
+    }
+
+    /// Names of the element states z, `element.state` (a Maxwell damper's
+    /// is `name.damper`, its damper elongation in m).
+    pub fn state_names(&self) -> Vec<String> {
+        self.elements
+            .iter()
+            .flat_map(|e| e.kind.state_names(&e.name))
+            .collect()
     }
 
     /// Number of bodies (ground excluded).
@@ -282,10 +305,17 @@ impl Model {
         &self.v0
     }
 
-    /// Initial state `[q0, q̇0]`.
+    /// Initial element states z0: each element's own default (a Maxwell
+    /// damper relaxed at the design position).
+    pub fn z0(&self) -> &[f64] {
+        &self.z0
+    }
+
+    /// Initial state `[q0, q̇0, z0]`.
     pub fn initial_state(&self) -> Vec<f64> {
         let mut y = self.q0.clone();
         y.extend_from_slice(&self.v0);
+        y.extend_from_slice(&self.z0);
         y
     }
 

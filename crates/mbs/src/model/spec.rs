@@ -81,10 +81,16 @@ impl MarkerSpec {
     /// A marker at `position` with the body's orientation.
     #[must_use]
     pub fn new(name: &str, position: [f64; 3]) -> MarkerSpec {
+        MarkerSpec::framed(name, position, [0.0; 3])
+    }
+
+    /// A marker at `position` turned by Bryant angles `rotation` (rad).
+    #[must_use]
+    pub fn framed(name: &str, position: [f64; 3], rotation: [f64; 3]) -> MarkerSpec {
         MarkerSpec {
             name: name.into(),
             position,
-            rotation: [0.0; 3],
+            rotation,
         }
     }
 }
@@ -136,19 +142,15 @@ impl BodySpec {
 
     /// Adds a marker at `position` (body frame, m).
     #[must_use]
-    pub fn marker(mut self, name: &str, position: [f64; 3]) -> BodySpec {
-        self.markers.push(MarkerSpec::new(name, position));
-        self
+    pub fn marker(self, name: &str, position: [f64; 3]) -> BodySpec {
+        self.marker_frame(name, position, [0.0; 3])
     }
 
     /// Adds a marker with an orientation (Bryant angles, rad).
     #[must_use]
     pub fn marker_frame(mut self, name: &str, position: [f64; 3], rotation: [f64; 3]) -> BodySpec {
-        self.markers.push(MarkerSpec {
-            name: name.into(),
-            position,
-            rotation,
-        });
+        self.markers
+            .push(MarkerSpec::framed(name, position, rotation));
         self
     }
 }
@@ -322,18 +324,21 @@ impl MarkerRef {
     /// The marker `marker` of `body`.
     #[must_use]
     pub fn new(body: &str, marker: &str) -> MarkerRef {
-        MarkerRef {
-            body: body.into(),
-            marker: Some(marker.into()),
-        }
+        MarkerRef::at(body, Some(marker))
     }
 
     /// The frame of `body` itself.
     #[must_use]
     pub fn body(body: &str) -> MarkerRef {
+        MarkerRef::at(body, None)
+    }
+
+    /// The marker `marker` of `body`, or its frame for `None`.
+    #[must_use]
+    pub fn at(body: &str, marker: Option<&str>) -> MarkerRef {
         MarkerRef {
             body: body.into(),
-            marker: None,
+            marker: marker.map(Into::into),
         }
     }
 }
@@ -525,6 +530,30 @@ pub enum ElementSpec {
         #[serde(default = "yes")]
         lift_off: bool,
     },
+    /// Maxwell damper between markers a and b: a linear spring in series
+    /// with a linear damper, with one internal state u, the damper's
+    /// elongation (m), at the end of the state vector `[q, q̇, z]`.
+    ///
+    /// With L the distance and s = L − L_ref, the force (N, positive =
+    /// tension) is `f = stiffness·(s − u) = damping·u̇`, along the line a–b.
+    /// At rest the damper relaxes (f = 0); it starts relaxed at the design
+    /// position. `reference_length` omitted = the distance at the design
+    /// position. In a file: `[[elements]]` with `type = "maxwell"`.
+    Maxwell {
+        /// Element name.
+        name: String,
+        /// First marker.
+        a: MarkerRef,
+        /// Second marker.
+        b: MarkerRef,
+        /// Reference length L_ref (m).
+        #[serde(default)]
+        reference_length: Option<f64>,
+        /// Spring stiffness k (N/m), > 0.
+        stiffness: f64,
+        /// Damping coefficient c (N·s/m), > 0.
+        damping: f64,
+    },
 }
 
 impl ElementSpec {
@@ -536,7 +565,8 @@ impl ElementSpec {
             | ElementSpec::Bushing { name, .. }
             | ElementSpec::JointSpringDamper { name, .. }
             | ElementSpec::Coupling { name, .. }
-            | ElementSpec::Tyre { name, .. } => name,
+            | ElementSpec::Tyre { name, .. }
+            | ElementSpec::Maxwell { name, .. } => name,
         }
     }
 
@@ -558,6 +588,20 @@ impl ElementSpec {
             preload: 0.0,
             spring: Law::linear(k),
             damper: Law::linear(c),
+        }
+    }
+
+    /// A Maxwell damper (spring k (N/m) in series with damper c (N·s/m))
+    /// between markers a and b, reference length from the design position.
+    #[must_use]
+    pub fn maxwell(name: &str, a: MarkerRef, b: MarkerRef, k: f64, c: f64) -> ElementSpec {
+        ElementSpec::Maxwell {
+            name: name.into(),
+            a,
+            b,
+            reference_length: None,
+            stiffness: k,
+            damping: c,
         }
     }
 
@@ -620,20 +664,20 @@ impl PreloadSpec {
     /// A preload force and moment on bushing `element` (axes of frame a).
     #[must_use]
     pub fn bushing(element: &str, force: [f64; 3], moment: [f64; 3]) -> PreloadSpec {
-        PreloadSpec {
-            element: element.into(),
-            force: force.to_vec(),
-            moment: moment.to_vec(),
-        }
+        PreloadSpec::on(element, &force, &moment)
     }
 
     /// A radial preload force (N, up on the wheel) on tyre `element`.
     #[must_use]
     pub fn tyre(element: &str, force: f64) -> PreloadSpec {
+        PreloadSpec::on(element, &[force], &[])
+    }
+
+    fn on(element: &str, force: &[f64], moment: &[f64]) -> PreloadSpec {
         PreloadSpec {
             element: element.into(),
-            force: vec![force],
-            moment: Vec::new(),
+            force: force.to_vec(),
+            moment: moment.to_vec(),
         }
     }
 }

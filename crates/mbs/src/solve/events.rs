@@ -8,10 +8,10 @@ impl System {
     /// Tyre deflections δ (m, compression positive) at (t, y) into `g` (event order).
     pub fn tyre_deflections(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
         let n = self.dof();
-        if y.len() != 2 * n {
+        if y.len() != self.dim() {
             return;
         }
-        let zero = &y[n..];
+        let zero = &y[n..2 * n];
         self.ws.kinematics(&self.model, &y[..n], zero);
         for (slot, &e) in self.model.tyres.iter().enumerate() {
             if let ElementKind::Tyre(tyre) = &self.model.elements[e].kind {

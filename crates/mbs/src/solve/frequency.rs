@@ -185,6 +185,13 @@ fn probe(
 /// # Errors
 /// [`MbsError::Dimension`] for a q of the wrong length; force-element errors.
 pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> {
+    if sys.model().n_states() > 0 {
+        // The harmonic response below is second order in q alone.
+        return Err(crate::error::invalid(
+            "linearize_road",
+            "the model has element states (Maxwell dampers), which the road linearisation does not handle yet; use mbs::linearize_states",
+        ));
+    }
     let lin = linearize(sys, q)?;
     let n = sys.dof();
     let model = sys.shared_model().clone();

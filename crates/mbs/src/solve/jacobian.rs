@@ -1,8 +1,10 @@
-//! The state Jacobian ∂f/∂y of `y' = f(t, y) = [q̇, q̈]` assembled from the
+//! The state Jacobian ∂f/∂y of `y' = f(t, y) = [q̇, q̈, ż]` assembled from the
 //! force elements, for the implicit integrator's Newton matrix.
 //!
-//! With `H q̈ = Q(q, q̇, t)`:
-//! `J = [[0, 1], [H⁻¹ ∂Q/∂q, H⁻¹ ∂Q/∂q̇]]`, where each element contributes
+//! With `H q̈ = Q(q, q̇, z, t)` and the element states' `ż = r(q, q̇, z)`:
+//! `J = [[0, 1, 0], [H⁻¹ ∂Q/∂q, H⁻¹ ∂Q/∂q̇, H⁻¹ ∂Q/∂z], [∂r/∂q, ∂r/∂q̇, ∂r/∂z]]`
+//! (the last block row and column are empty for a model without element
+//! states, and the Jacobian is the familiar `[[0, 1], [·, ·]]`), where each element contributes
 //! `∂Q/∂q ≈ −Σ k_eff g gᵀ` and `∂Q/∂q̇ ≈ −Σ c_eff g gᵀ`: g is the row of
 //! the element's deflection Jacobian over the coordinates (from the freedom
 //! axes S of the ancestors of its attachment bodies: the velocity of a world
@@ -35,7 +37,8 @@ pub enum JacobianKind {
 }
 
 impl System {
-    /// The element-assembled Jacobian (see the module docs) at (t, y) into `jac` (2n × 2n).
+    /// The element-assembled Jacobian (see the module docs) at (t, y) into
+    /// `jac` ((2n + m) × (2n + m)).
     pub fn element_jacobian(
         &mut self,
         t: f64,
@@ -43,21 +46,23 @@ impl System {
         jac: &mut DMatrix<f64>,
     ) -> crate::Result<()> {
         let n = self.dof();
-        if y.len() != 2 * n {
+        let dim = self.dim();
+        if y.len() != dim {
             return Err(crate::MbsError::Dimension {
                 what: "y".into(),
-                expected: 2 * n,
+                expected: dim,
                 got: y.len(),
             });
         }
-        if jac.nrows() != 2 * n || jac.ncols() != 2 * n {
-            *jac = DMatrix::zeros(2 * n, 2 * n);
+        if jac.nrows() != dim || jac.ncols() != dim {
+            *jac = DMatrix::zeros(dim, dim);
         }
         // Element states (deflections, contact) and the factorised mass matrix.
         let ev = self.evaluation();
-        let (q, v) = y.split_at(n);
+        let (q, rest) = y.split_at(n);
+        let (v, z) = rest.split_at(n);
         let mut qdd = std::mem::take(&mut self.jac.col);
-        let r = self.accelerations_factored(t, q, v, &mut qdd, ev);
+        let r = self.accelerations_factored(t, q, v, Some(z), &mut qdd, ev);
         self.jac.col = qdd;
         r?;
         // The borrows below are disjoint fields of the system: the model and
@@ -77,18 +82,29 @@ impl System {
             road: None,
             contact,
             mode: ev.contact,
+            z: Some(z),
         };
-        scratch.kq.fill(0.0);
-        scratch.cv.fill(0.0);
+        for m in [
+            &mut scratch.kq,
+            &mut scratch.cv,
+            &mut scratch.qz,
+            &mut scratch.zq,
+            &mut scratch.zz,
+        ] {
+            m.fill(0.0);
+        }
         let mut acc = JacobianRows {
             kq: &mut scratch.kq,
             cv: &mut scratch.cv,
+            qz: &mut scratch.qz,
+            zq: &mut scratch.zq,
+            zz: &mut scratch.zz,
             row: &mut scratch.row,
         };
         for el in &model.elements {
             el.jacobian(model, ws, &inp, out, &mut acc);
         }
-        // Lower blocks H⁻¹ ∂Q/∂q and H⁻¹ ∂Q/∂q̇, column by column.
+        // Middle blocks H⁻¹ ∂Q/∂q, H⁻¹ ∂Q/∂q̇ and H⁻¹ ∂Q/∂z, column by column.
         jac.fill(0.0);
         let col = &mut scratch.col;
         for j in 0..n {
@@ -99,6 +115,23 @@ impl System {
                 for i in 0..n {
                     jac[(n + i, off + j)] = col[i];
                 }
+            }
+        }
+        let m = dim - 2 * n;
+        for j in 0..m {
+            col.copy_from_slice(scratch.qz.column(j).as_slice());
+            ws.solve(model, col);
+            for i in 0..n {
+                jac[(n + i, 2 * n + j)] = col[i];
+            }
+        }
+        // Bottom block row: the element states' rates.
+        for i in 0..m {
+            for j in 0..n {
+                jac[(2 * n + i, j)] = scratch.zq[(i, j)];
+            }
+            for j in 0..m {
+                jac[(2 * n + i, 2 * n + j)] = scratch.zz[(i, j)];
             }
         }
         Ok(())

@@ -48,6 +48,13 @@ pub fn modal_analysis(lin: &Linearization) -> Result<Vec<Mode>> {
             a[(n + i, n + j)] = -mb[(i, j)];
         }
     }
+    Ok(modes_of_state_matrix(&a, n))
+}
+
+/// The modes of a state matrix `a` whose first n state components are the
+/// coordinates (the mode shapes); [`modal_analysis`] after building `a`.
+pub(crate) fn modes_of_state_matrix(a: &DMatrix<f64>, n: usize) -> Vec<Mode> {
+    let dim = a.nrows();
     let eig = a.complex_eigenvalues();
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
     let scale = a.amax().max(1.0);
@@ -64,11 +71,11 @@ pub fn modal_analysis(lin: &Linearization) -> Result<Vec<Mode>> {
         // Inverse iteration with a shift slightly off λ.
         let shift = lam + Complex::new(1e-9 * scale, 1e-9 * scale);
         let mut sh = ac.clone();
-        for i in 0..2 * n {
+        for i in 0..dim {
             sh[(i, i)] -= shift;
         }
         let lu = sh.lu();
-        let mut x = DVector::<Complex<f64>>::from_element(2 * n, Complex::new(1.0, 0.3));
+        let mut x = DVector::<Complex<f64>>::from_element(dim, Complex::new(1.0, 0.3));
         for _ in 0..3 {
             if let Some(y) = lu.solve(&x) {
                 let nrm = y.iter().map(|c| c.norm()).fold(0.0, f64::max);
@@ -104,5 +111,5 @@ pub fn modal_analysis(lin: &Linearization) -> Result<Vec<Mode>> {
         });
     }
     modes.sort_by(|p, q| p.frequency.total_cmp(&q.frequency));
-    Ok(modes)
+    modes
 }

@@ -57,7 +57,7 @@ impl OdeSystem for System {
 pub struct Run {
     /// Output times (s).
     pub t: Vec<f64>,
-    /// States `[q, q̇]` at the output times.
+    /// States `[q, q̇, z]` at the output times (z: the element states).
     pub y: Vec<Vec<f64>>,
     /// Element outputs at the output times (one [`Channel`] per channel of
     /// [`crate::Model::channel_names`]): the forces the integrator applied, with
@@ -91,9 +91,9 @@ impl Run {
 pub struct Sample<'a> {
     /// Output time (s).
     pub t: f64,
-    /// State `[q, q̇]` at `t`.
+    /// State `[q, q̇, z]` at `t` (z: the element states).
     pub y: &'a [f64],
-    /// Its derivative `[q̇, q̈]` (from the dense output).
+    /// Its derivative `[q̇, q̈, ż]` (from the dense output).
     pub dy: &'a [f64],
     /// Element outputs at `t` (one [`Channel`] per channel of
     /// [`crate::Model::channel_names`]): the forces the integrator applied, with

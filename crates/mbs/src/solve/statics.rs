@@ -6,7 +6,9 @@
 //! lateral position and yaw) are left where they are instead of making the
 //! Jacobian singular. Globalisation: the step is limited to
 //! `max_step` (m or rad) per coordinate and halved until ‖Q‖ decreases
-//! (Armijo condition with slope 1e-4).
+//! (Armijo condition with slope 1e-4). Element states (a Maxwell damper's)
+//! are at their own equilibrium throughout (damper force zero) and are
+//! reported with the result ([`Equilibrium::z`]).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -47,13 +49,17 @@ pub struct Equilibrium {
     pub residual: f64,
     /// Newton iterations used.
     pub iterations: usize,
+    /// Element states at equilibrium ([`System::state_equilibrium`]; empty
+    /// for a model without element states).
+    pub z: Vec<f64>,
 }
 
 impl Equilibrium {
-    /// State `[q, 0]` at the equilibrium.
+    /// State `[q, 0, z]` at the equilibrium.
     pub fn state(&self) -> Vec<f64> {
         let mut y = self.q.clone();
         y.extend(std::iter::repeat_n(0.0, self.q.len()));
+        y.extend_from_slice(&self.z);
         y
     }
 }
@@ -114,10 +120,12 @@ pub fn static_equilibrium(
     let mut jac = DMatrix::<f64>::zeros(n, n);
     for it in 0..opts.max_iterations {
         if norm <= tol {
+            let z = sys.state_equilibrium(&q)?;
             return Ok(Equilibrium {
                 q,
                 residual: norm,
                 iterations: it,
+                z,
             });
         }
         for j in 0..n {
@@ -177,10 +185,12 @@ pub fn static_equilibrium(
         }
     }
     if norm <= tol {
+        let z = sys.state_equilibrium(&q)?;
         return Ok(Equilibrium {
             q,
             residual: norm,
             iterations: opts.max_iterations,
+            z,
         });
     }
     Err(MbsError::NoConvergence {

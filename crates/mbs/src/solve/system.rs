@@ -1,6 +1,7 @@
 //! A model on a road, ready for time integration: the right-hand side
-//! `y' = f(t, y)` with `y = [q, q̇]`, the generalised forces and the element
-//! outputs.
+//! `y' = f(t, y)` with `y = [q, q̇, z]` (z: the element states, see
+//! [`crate::elements`]; empty for most models), the generalised forces and
+//! the element outputs.
 //!
 //! A [`System`] joins the immutable, shareable model (`Arc<Model>`), the
 //! road, the per-thread evaluation data ([`Workspace`]: kinematics, forces,
@@ -55,6 +56,9 @@ pub(crate) struct JacobianScratch {
     pub col: Vec<f64>,
     pub kq: nalgebra::DMatrix<f64>,
     pub cv: nalgebra::DMatrix<f64>,
+    pub qz: nalgebra::DMatrix<f64>,
+    pub zq: nalgebra::DMatrix<f64>,
+    pub zz: nalgebra::DMatrix<f64>,
     pub row: Row,
 }
 
@@ -69,6 +73,8 @@ pub struct System {
     pub(crate) contact: Vec<bool>,
     mode: ContactMode,
     tau: Vec<f64>,
+    /// Rates ż of the element states at the last evaluation.
+    zdot: Vec<f64>,
     pub(crate) out: Vec<Channel>,
     flat: bool,
     pub(crate) lifts: Vec<bool>,
@@ -112,6 +118,7 @@ impl System {
         let n = model.dof();
         let nt = model.tyres.len();
         let nc = model.channel_names.len();
+        let m = model.n_states();
         Ok(System {
             model,
             road,
@@ -120,6 +127,7 @@ impl System {
             contact: vec![true; nt],
             mode: ContactMode::Events,
             tau: vec![0.0; n],
+            zdot: vec![0.0; m],
             out: vec![Channel::default(); nc],
             flat: false,
             lifts,
@@ -128,6 +136,9 @@ impl System {
                 col: vec![0.0; n],
                 kq: nalgebra::DMatrix::zeros(n, n),
                 cv: nalgebra::DMatrix::zeros(n, n),
+                qz: nalgebra::DMatrix::zeros(n, m),
+                zq: nalgebra::DMatrix::zeros(m, n),
+                zz: nalgebra::DMatrix::zeros(m, m),
                 row: Row::new(n),
             },
         })
@@ -171,9 +182,36 @@ impl System {
         self.model.dof()
     }
 
-    /// State dimension 2n.
+    /// State dimension `2n + m` of `y = [q, q̇, z]` (m element states,
+    /// [`Model::n_states`]).
     pub fn dim(&self) -> usize {
-        2 * self.model.dof()
+        self.model.state_dim()
+    }
+
+    /// Rates ż of the element states at the last evaluation (empty for a
+    /// model without element states).
+    pub fn state_rates(&self) -> &[f64] {
+        &self.zdot
+    }
+
+    /// The element states at which they do not change with the model at
+    /// rest at q (a Maxwell damper relaxed: no force), the z of a static
+    /// equilibrium.
+    ///
+    /// # Errors
+    /// A wrong length of q.
+    pub fn state_equilibrium(&mut self, q: &[f64]) -> Result<Vec<f64>> {
+        let n = self.dof();
+        self.check_len("q", q, n)?;
+        let zero = vec![0.0; n];
+        self.ws.kinematics(&self.model, q, &zero);
+        let mut z = vec![0.0; self.model.n_states()];
+        for el in &self.model.elements {
+            let m = el.kind.n_states();
+            el.kind
+                .state_equilibrium(&self.ws, &mut z[el.state..el.state + m]);
+        }
+        Ok(z)
     }
 
     /// The workspace of the last evaluation (body poses, velocities, energies).
@@ -253,15 +291,18 @@ impl System {
         }
     }
 
-    /// Kinematics and force elements at (t, q, q̇): fills the workspace's
-    /// external forces, the applied generalised forces and the outputs.
-    /// With `articulated`, the kinematics also start the articulated-body
-    /// recursion ([`Workspace::kinematics_articulated`]).
+    /// Kinematics and force elements at (t, q, q̇, z): fills the workspace's
+    /// external forces, the applied generalised forces, the element-state
+    /// rates and the outputs; `z = None`: every element state at its
+    /// equilibrium (the static analyses). With `articulated`, the
+    /// kinematics also start the articulated-body recursion
+    /// ([`Workspace::kinematics_articulated`]).
     pub(crate) fn forces(
         &mut self,
         t: f64,
         q: &[f64],
         qd: &[f64],
+        z: Option<&[f64]>,
         articulated: bool,
         ev: Evaluation,
     ) -> Result<()> {
@@ -283,11 +324,13 @@ impl System {
             },
             contact: &self.contact,
             mode: ev.contact,
+            z,
         };
         let mut loads = Loads {
             ws: &mut self.ws,
             tau: &mut self.tau,
             out: &mut self.out,
+            zdot: &mut self.zdot,
         };
         for el in &model.elements {
             el.force(&inp, &mut loads)?;
@@ -295,17 +338,36 @@ impl System {
         Ok(())
     }
 
-    /// Accelerations q̈ at (t, q, q̇) with all force elements.
+    /// Accelerations q̈ at (t, q, q̇) with all force elements, the element
+    /// states (if the model has any) at their equilibrium;
+    /// [`System::accelerations_with_states`] takes them from the caller.
     ///
     /// By the articulated-body algorithm (O(n), no mass matrix). The
     /// element Jacobian takes the route through the factorised mass matrix
     /// instead, as [`System::mass_matrix`] would; both agree to round-off.
     pub fn accelerations(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &mut [f64]) -> Result<()> {
+        self.accelerations_with_states(t, q, qd, None, qdd)
+    }
+
+    /// [`System::accelerations`] with the element states z (length
+    /// [`Model::n_states`]; `None`: at their equilibrium); their rates are
+    /// then [`System::state_rates`].
+    pub fn accelerations_with_states(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        z: Option<&[f64]>,
+        qdd: &mut [f64],
+    ) -> Result<()> {
         let n = self.dof();
         self.check_len("q", q, n)?;
         self.check_len("qd", qd, n)?;
         self.check_len("qdd", qdd, n)?;
-        self.forces(t, q, qd, true, self.evaluation())?;
+        if let Some(z) = z {
+            self.check_len("z", z, self.model.n_states())?;
+        }
+        self.forces(t, q, qd, z, true, self.evaluation())?;
         if let Err(k) = self.ws.articulated(&self.model, &self.tau, qdd) {
             return Err(self.singular(k, t));
         }
@@ -321,6 +383,7 @@ impl System {
         t: f64,
         q: &[f64],
         qd: &[f64],
+        z: Option<&[f64]>,
         qdd: &mut [f64],
         ev: Evaluation,
     ) -> Result<()> {
@@ -328,7 +391,7 @@ impl System {
         self.check_len("q", q, n)?;
         self.check_len("qd", qd, n)?;
         self.check_len("qdd", qdd, n)?;
-        self.forces(t, q, qd, false, ev)?;
+        self.forces(t, q, qd, z, false, ev)?;
         self.ws.rnea(&self.model, None, qdd);
         for k in 0..n {
             qdd[k] = self.tau[k] - qdd[k];
@@ -363,21 +426,29 @@ impl System {
         Ok(())
     }
 
-    /// The right-hand side `dy = [q̇, q̈]` of `y = [q, q̇]`.
+    /// The right-hand side `dy = [q̇, q̈, ż]` of `y = [q, q̇, z]`.
     pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<()> {
         let n = self.dof();
-        self.check_len("y", y, 2 * n)?;
-        self.check_len("dy", dy, 2 * n)?;
+        let dim = self.dim();
+        self.check_len("y", y, dim)?;
+        self.check_len("dy", dy, dim)?;
         if let Some(k) = y.iter().position(|v| !v.is_finite()) {
             return Err(MbsError::NonFinite {
                 what: format!("state component {k}"),
                 time: t,
             });
         }
-        let (q, qd) = y.split_at(n);
-        let (dq, dqd) = dy.split_at_mut(n);
+        let (q, rest) = y.split_at(n);
+        let (qd, z) = rest.split_at(n);
+        let (dq, drest) = dy.split_at_mut(n);
+        let (dqd, dz) = drest.split_at_mut(n);
         dq.copy_from_slice(qd);
-        self.accelerations(t, q, qd, dqd)
+        self.forces(t, q, qd, Some(z), true, self.evaluation())?;
+        if let Err(k) = self.ws.articulated(&self.model, &self.tau, dqd) {
+            return Err(self.singular(k, t));
+        }
+        dz.copy_from_slice(&self.zdot);
+        self.check_accelerations(t, dqd)
     }
 
     /// Generalised forces `Q(q, q̇) = τ_elements − C(q, q̇)` (everything but the
@@ -403,11 +474,29 @@ impl System {
         out: &mut [f64],
         ev: Evaluation,
     ) -> Result<()> {
+        self.generalized_forces_with_states(t, q, qd, None, out, ev)
+    }
+
+    /// [`System::generalized_forces_with`] at the element states z
+    /// (`None`: at their equilibrium, as in the static analyses); their rates
+    /// are then [`System::state_rates`].
+    pub fn generalized_forces_with_states(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        z: Option<&[f64]>,
+        out: &mut [f64],
+        ev: Evaluation,
+    ) -> Result<()> {
         let n = self.dof();
         self.check_len("q", q, n)?;
         self.check_len("qd", qd, n)?;
         self.check_len("out", out, n)?;
-        self.forces(t, q, qd, false, ev)?;
+        if let Some(z) = z {
+            self.check_len("z", z, self.model.n_states())?;
+        }
+        self.forces(t, q, qd, z, false, ev)?;
         self.ws.rnea(&self.model, None, out);
         for k in 0..n {
             out[k] = self.tau[k] - out[k];
@@ -429,9 +518,10 @@ impl System {
     /// Evaluates kinematics and elements at (t, y) and returns the outputs.
     pub fn evaluate(&mut self, t: f64, y: &[f64]) -> Result<&[Channel]> {
         let n = self.dof();
-        self.check_len("y", y, 2 * n)?;
-        let (q, qd) = y.split_at(n);
-        self.forces(t, q, qd, false, self.evaluation())?;
+        self.check_len("y", y, self.dim())?;
+        let (q, rest) = y.split_at(n);
+        let (qd, z) = rest.split_at(n);
+        self.forces(t, q, qd, Some(z), false, self.evaluation())?;
         Ok(&self.out)
     }
 
@@ -467,7 +557,7 @@ impl System {
         y: &[f64],
     ) -> Result<Vec<[f64; 3]>> {
         let n = self.dof();
-        self.check_len("y", y, 2 * n)?;
+        self.check_len("y", y, self.dim())?;
         let attach = markers
             .iter()
             .map(|&(body, marker)| self.marker_attach(body, marker))
@@ -493,7 +583,7 @@ impl System {
         y: &[f64],
     ) -> Result<[f64; 3]> {
         let n = self.dof();
-        self.check_len("y", y, 2 * n)?;
+        self.check_len("y", y, self.dim())?;
         let a = self.marker_attach(body, marker)?;
         self.ws.kinematics(&self.model, &y[..n], &y[n..2 * n]);
         let p = self.ws.point(&a);
@@ -554,7 +644,8 @@ mod tests {
         let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
         sys.accelerations(0.0, q, qd, &mut a).unwrap();
         let ev = sys.evaluation();
-        sys.accelerations_factored(0.0, q, qd, &mut b, ev).unwrap();
+        sys.accelerations_factored(0.0, q, qd, None, &mut b, ev)
+            .unwrap();
         let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         // Tolerance: two backward-stable solves of one well-conditioned system.
         for k in 0..n {
