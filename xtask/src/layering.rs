@@ -8,7 +8,9 @@
 //!
 //! Within a crate, [`MODULE_RULES`] keep layers of modules apart: the force
 //! elements of `mbs` (`crates/mbs/src/elements/`) never reach into its solvers
-//! (`crate::solve` or the compatibility paths that lead there).
+//! (`crate::solve` or the compatibility paths and re-exports that lead there),
+//! however the path is written: `crate::solve::…`, a grouped import
+//! `use crate::{solve, …}`, or `super::super::solve` from an element file.
 
 use std::path::Path;
 use std::process::Command;
@@ -39,8 +41,21 @@ pub const MODULE_RULES: &[(&str, &[&str])] = &[(
         "crate::jacobian",
         "crate::analysis",
         "crate::System",
+        "crate::Evaluation",
+        "crate::JacobianKind",
+        "crate::Run",
+        "crate::Sample",
+        "crate::Equilibrium",
+        "crate::EquilibriumOptions",
         "crate::static_equilibrium",
+        "crate::Linearization",
+        "crate::StateLinearization",
         "crate::linearize",
+        "crate::linearize_states",
+        "crate::linearize_road",
+        "crate::RoadLinearization",
+        "crate::Mode",
+        "crate::modal_analysis",
     ],
 )];
 
@@ -68,8 +83,16 @@ pub fn check_modules(root: &Path) -> Result<usize, String> {
                 files += 1;
                 let text = std::fs::read_to_string(&path)
                     .map_err(|e| format!("layering: cannot read {}: {e}", path.display()))?;
+                // How many `super::` lead from this file to the crate root:
+                // one per folder below `dir` plus the folder `dir` itself,
+                // one fewer for a `mod.rs`.
+                let rel = path.strip_prefix(root.join(dir)).unwrap_or(&path);
+                let mut depth = rel.components().count() + 1;
+                if path.file_name().and_then(|f| f.to_str()) == Some("mod.rs") {
+                    depth -= 1;
+                }
                 bad.extend(
-                    module_violations(&text, forbidden)
+                    module_violations_at(&text, forbidden, depth)
                         .into_iter()
                         .map(|(line, p)| {
                             format!(
@@ -90,25 +113,113 @@ pub fn check_modules(root: &Path) -> Result<usize, String> {
 }
 
 /// The (1-based line, path) of every forbidden path in `text` outside `//`
-/// comments (doc comments included: a doc link is not a dependency).
+/// comments (doc comments included: a doc link is not a dependency), for a
+/// file at the crate root's level (`super::` does not lead to the root).
 pub fn module_violations<'a>(text: &str, forbidden: &[&'a str]) -> Vec<(usize, &'a str)> {
+    module_violations_at(text, forbidden, 0)
+}
+
+/// [`module_violations`] for a file `depth` modules below the crate root,
+/// where `super::` repeated `depth` times is `crate::`. Grouped imports
+/// (`use crate::{error::Result, solve::System};`, over several lines too)
+/// count as their members; a violation in a group is reported at the line
+/// of its `crate::{`.
+pub fn module_violations_at<'a>(
+    text: &str,
+    forbidden: &[&'a str],
+    depth: usize,
+) -> Vec<(usize, &'a str)> {
+    // The code without `//` comments, with the relative root written `crate::`.
+    let root = "super::".repeat(depth);
+    let code: Vec<String> = text
+        .lines()
+        .map(|line| {
+            let c = line.split("//").next().unwrap_or("");
+            if depth > 0 {
+                c.replace(&root, "crate::")
+            } else {
+                c.to_string()
+            }
+        })
+        .collect();
     let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let code = line.split("//").next().unwrap_or("");
+    for (i, line) in code.iter().enumerate() {
         for p in forbidden {
-            // A whole path segment: `crate::solve` but not `crate::solvent`.
-            let hit = code.match_indices(p).any(|(at, _)| {
-                !code[at + p.len()..]
-                    .chars()
-                    .next()
-                    .is_some_and(|c| c.is_alphanumeric() || c == '_')
-            });
-            if hit {
+            if names_path(line, p) {
                 out.push((i + 1, *p));
             }
         }
     }
+    // Grouped imports: the members of each `crate::{…}`, spelled out.
+    let joined = code.join("\n");
+    for (at, _) in joined.match_indices("crate::{") {
+        let line = joined[..at].matches('\n').count() + 1;
+        let body = &joined[at + "crate::".len()..];
+        for member in top_level_members(body) {
+            let spelled = format!("crate::{member}");
+            for p in forbidden {
+                if names_path(&spelled, p) && !out.contains(&(line, *p)) {
+                    out.push((line, *p));
+                }
+            }
+        }
+    }
+    out.sort();
     out
+}
+
+/// Whether `code` names `path` as a whole path segment: `crate::solve` but
+/// not `crate::solvent`.
+fn names_path(code: &str, path: &str) -> bool {
+    code.match_indices(path).any(|(at, _)| {
+        !code[at + path.len()..]
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_')
+    })
+}
+
+/// The members of the brace group that `body` starts with (`{a::b, c}` →
+/// `a::b`, `c`), runs of white space as one blank; nested groups stay whole.
+fn top_level_members(body: &str) -> Vec<String> {
+    let mut members = Vec::new();
+    let mut level = 0usize;
+    let mut cur = String::new();
+    for ch in body.chars() {
+        match ch {
+            '{' => {
+                level += 1;
+                if level == 1 {
+                    continue;
+                }
+            }
+            '}' => {
+                level -= 1;
+                if level == 0 {
+                    break;
+                }
+            }
+            ',' if level == 1 => {
+                members.push(std::mem::take(&mut cur));
+                continue;
+            }
+            _ => {}
+        }
+        if ch.is_whitespace() {
+            // One blank for any run: `System as S` keeps its word boundary.
+            if !cur.is_empty() && !cur.ends_with(' ') {
+                cur.push(' ');
+            }
+        } else {
+            cur.push(ch);
+        }
+    }
+    members.push(cur);
+    members
+        .into_iter()
+        .map(|m| m.trim().to_string())
+        .filter(|m| !m.is_empty())
+        .collect()
 }
 
 /// One dependency edge between two workspace crates.
@@ -287,6 +398,33 @@ mod tests {
                     use crate::solvent;\n";
         let v = module_violations(text, forbidden);
         assert_eq!(v, vec![(3, "crate::solve"), (4, "crate::System")], "{v:?}");
+    }
+
+    #[test]
+    fn grouped_imports_and_super_paths_are_caught_too() {
+        let forbidden = MODULE_RULES[0].1;
+        let text = "use crate::{\n    dynamics::Workspace,\n    solve::system::Evaluation,\n};\n\
+                    use crate::{error::Result, System as S};\n\
+                    use crate::{model::{Attach, NONE}, table::Law};\n\
+                    fn f() { super::super::solve::statics::fd_step(1.0); }\n\
+                    use super::line;\n";
+        // An element file (depth 2: `super::super::` is the crate root).
+        let v = module_violations_at(text, forbidden, 2);
+        assert_eq!(
+            v,
+            vec![
+                (1, "crate::solve"),
+                (5, "crate::System"),
+                (7, "crate::solve")
+            ],
+            "{v:?}"
+        );
+        // In `elements/mod.rs` (depth 1) `super::` alone is the root.
+        let v = module_violations_at("use super::solve::System;\n", forbidden, 1);
+        assert_eq!(v, vec![(1, "crate::solve")], "{v:?}");
+        // Re-exports of the solvers at the crate root are caught by name.
+        let v = module_violations("fn g(e: crate::Evaluation) {}\n", forbidden);
+        assert_eq!(v, vec![(1, "crate::Evaluation")], "{v:?}");
     }
 
     #[test]

@@ -190,10 +190,7 @@ fn modes_have_the_cubic_roots_and_the_fixed_base_root() {
     let sl = linearize_states(&mut sys, &q).unwrap();
     assert_eq!(sl.z.len(), 2);
     let modes = sl.modes().unwrap();
-    let mut want: Vec<Complex<f64>> = cubic_roots()
-        .into_iter()
-        .filter(|l| l.im >= 0.0)
-        .collect();
+    let mut want: Vec<Complex<f64>> = cubic_roots().into_iter().filter(|l| l.im >= 0.0).collect();
     want.push(Complex::new(-k2 / c2, 0.0));
     assert_eq!(modes.len(), want.len(), "{modes:?}");
     // Tolerance 1e-6 relative: central differences with h ≈ 6e-6 on a

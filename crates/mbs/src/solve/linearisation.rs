@@ -59,15 +59,15 @@ impl StateLinearization {
     pub fn state_matrix(&self) -> Result<DMatrix<f64>> {
         let n = self.lin.m.nrows();
         let m = self.z.len();
-        let chol =
-            self.lin
-                .m
-                .clone()
-                .cholesky()
-                .ok_or_else(|| MbsError::SingularMassMatrix {
-                    coordinate: "(linearisation)".into(),
-                    time: 0.0,
-                })?;
+        let chol = self
+            .lin
+            .m
+            .clone()
+            .cholesky()
+            .ok_or_else(|| MbsError::SingularMassMatrix {
+                coordinate: "(linearisation)".into(),
+                time: 0.0,
+            })?;
         let mut a = DMatrix::<f64>::zeros(2 * n + m, 2 * n + m);
         for (block, off) in [(&self.lin.k, 0), (&self.lin.b, n), (&self.kz, 2 * n)] {
             let s = chol.solve(block);
@@ -154,7 +154,13 @@ pub fn linearize_states(sys: &mut System, q: &[f64]) -> Result<StateLinearizatio
     }
     for j in 0..n {
         let h = fd_step(q[j]);
-        central!(|s: f64| qt[j] = q[j] + s * h, || qt[j] = q[j], &qt, &zero, &z);
+        central!(
+            |s: f64| qt[j] = q[j] + s * h,
+            || qt[j] = q[j],
+            &qt,
+            &zero,
+            &z
+        );
         for i in 0..n {
             k[(i, j)] = -(rp[i] - rm[i]) / (2.0 * h);
         }
@@ -173,7 +179,13 @@ pub fn linearize_states(sys: &mut System, q: &[f64]) -> Result<StateLinearizatio
     }
     for j in 0..nz {
         let h = fd_step(z[j]);
-        central!(|s: f64| zt[j] = z[j] + s * h, || zt[j] = z[j], q, &zero, &zt);
+        central!(
+            |s: f64| zt[j] = z[j] + s * h,
+            || zt[j] = z[j],
+            q,
+            &zero,
+            &zt
+        );
         for i in 0..n {
             kz[(i, j)] = -(rp[i] - rm[i]) / (2.0 * h);
         }
