@@ -31,7 +31,7 @@
 //! compiler. Its force law reads them (`Inputs::z`, `None` in the static
 //! analyses: every element state at its equilibrium for the current
 //! kinematics) and writes their rates (`Loads::zdot`); its Jacobian rows
-//! fill the blocks `∂Q/∂z`, `∂ż/∂q`, `∂ż/∂z` of [`JacobianRows`].
+//! fill the blocks `∂Q/∂z`, `∂ż/∂q`, `∂ż/∂z` of `JacobianRows`.
 
 pub(crate) mod bushing;
 pub(crate) mod coupling;
