@@ -19,9 +19,8 @@
 //! `∂u̇/∂q = (k/c) gᵀ`, `∂u̇/∂u = −k/c`; its linearisation about a fixed
 //! base adds the real root −k/c.
 
-use super::{Attachments, Channel, Inputs, JacobianRows, Loads, line};
+use super::{Attachments, Channel, Inputs, JacobianRows, Loads, Segment};
 use crate::dynamics::Workspace;
-use crate::dynamics::spatial::V3;
 use crate::error::{Result, invalid};
 use crate::model::Attach;
 use crate::model::compile::Resolver;
@@ -68,18 +67,10 @@ impl Maxwell {
         else {
             unreachable!("dispatched by type")
         };
-        if let Some(l) = reference_length
-            && !(l.is_finite() && *l >= 0.0)
-        {
-            return Err(invalid(
-                format!("{p}.reference_length"),
-                "must be finite and ≥ 0",
-            ));
-        }
         Ok(Maxwell {
             a: r.attach(&format!("{p}.a"), a)?,
             b: r.attach(&format!("{p}.b"), b)?,
-            l_ref: reference_length.unwrap_or(f64::NAN),
+            l_ref: super::reference_length(p, *reference_length)?,
             k: positive(format!("{p}.stiffness"), *stiffness)?,
             c: positive(format!("{p}.damping"), *damping)?,
         })
@@ -107,23 +98,15 @@ impl Maxwell {
 
     #[inline]
     pub(crate) fn force(&self, ch: usize, state: usize, inp: &Inputs, loads: &mut Loads) {
-        let ws = &mut *loads.ws;
-        let (a, b) = (&self.a, &self.b);
-        let pa = ws.point(a);
-        let pb = ws.point(b);
-        let (e, l) = line(&pa, &pb);
-        let va = ws.body_velocity(a.body).velocity_at(&pa);
-        let vb = ws.body_velocity(b.body).velocity_at(&pb);
-        let ld = e.dot(&(vb - va));
-        let s = l - self.l_ref;
+        let seg = Segment::between(loads.ws, &self.a, &self.b);
+        let s = seg.l - self.l_ref;
         let u = inp.z.map_or(s, |z| z[state]);
         let f = self.k * (s - u);
-        ws.apply_force(a.body, &pa, &(e * f));
-        ws.apply_force(b.body, &pb, &(-e * f));
+        seg.pull(loads.ws, &self.a, &self.b, f);
         loads.zdot[state] = f / self.c;
         loads.out[ch] = Channel {
             deflection: s,
-            rate: ld,
+            rate: seg.rate,
             force: f,
         };
     }
@@ -132,16 +115,9 @@ impl Maxwell {
     pub(crate) fn jacobian(&self, at: &Attachments, state: usize, acc: &mut JacobianRows) {
         let rate = self.k / self.c;
         acc.zz[(state, state)] -= rate;
-        let (pa, pb) = (at.ws.point(&self.a), at.ws.point(&self.b));
-        let d = pb - pa;
-        let l = d.norm();
-        if l <= 1e-12 {
+        if at.distance_row(acc.row, &self.a, &self.b).is_none() {
             return;
         }
-        let dir = d / l;
-        let zero = V3::zeros();
-        at.point_row(acc.row, self.b.body, &pb, &dir, &zero, 1.0);
-        at.point_row(acc.row, self.a.body, &pa, &dir, &zero, -1.0);
         acc.row.outer(acc.kq, -self.k);
         acc.row.add_to_column(acc.qz, state, self.k);
         acc.row.add_to_row(acc.zq, state, rate);

@@ -47,7 +47,7 @@ use crate::dynamics::Workspace;
 use crate::dynamics::spatial::V3;
 use crate::error::{MbsError, Result};
 use crate::model::compile::Resolver;
-use crate::model::{Model, NONE};
+use crate::model::{Attach, Model, NONE};
 use crate::road_input::RoadInput;
 use crate::spec::ElementSpec;
 
@@ -145,13 +145,57 @@ pub(crate) fn range_error(element: &str, t: f64, x: f64, what: &str) -> MbsError
     }
 }
 
-/// Unit vector from a to b and the distance; zero vector when they coincide.
-#[inline]
-pub(crate) fn line(pa: &V3, pb: &V3) -> (V3, f64) {
-    let d = pb - pa;
-    let l = d.norm();
-    let e = if l > 1e-12 { d / l } else { V3::zeros() };
-    (e, l)
+/// A reference length from the description (`path`): finite and ≥ 0, or
+/// NaN for "the distance at the design position" when omitted.
+pub(crate) fn reference_length(path: &str, l: Option<f64>) -> Result<f64> {
+    match l {
+        Some(l) if !(l.is_finite() && l >= 0.0) => Err(crate::error::invalid(
+            format!("{path}.reference_length"),
+            "must be finite and ≥ 0",
+        )),
+        Some(l) => Ok(l),
+        None => Ok(f64::NAN),
+    }
+}
+
+/// The line between two attachments a and b at the kinematics of an
+/// evaluation: both points, the unit vector from a to b (zero where they
+/// coincide), the distance L and its rate L̇.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Segment {
+    pub pa: V3,
+    pub pb: V3,
+    pub e: V3,
+    pub l: f64,
+    pub rate: f64,
+}
+
+impl Segment {
+    #[inline]
+    pub(crate) fn between(ws: &Workspace, a: &Attach, b: &Attach) -> Segment {
+        let pa = ws.point(a);
+        let pb = ws.point(b);
+        let d = pb - pa;
+        let l = d.norm();
+        let e = if l > 1e-12 { d / l } else { V3::zeros() };
+        let va = ws.body_velocity(a.body).velocity_at(&pa);
+        let vb = ws.body_velocity(b.body).velocity_at(&pb);
+        Segment {
+            pa,
+            pb,
+            e,
+            l,
+            rate: e.dot(&(vb - va)),
+        }
+    }
+
+    /// Applies a tension f (N; positive pulls a and b together) to the
+    /// bodies of a and b.
+    #[inline]
+    pub(crate) fn pull(&self, ws: &mut Workspace, a: &Attach, b: &Attach, f: f64) {
+        ws.apply_force(a.body, &self.pa, &(self.e * f));
+        ws.apply_force(b.body, &self.pb, &(-self.e * f));
+    }
 }
 
 impl ElementKind {
@@ -292,6 +336,25 @@ pub(crate) struct Attachments<'a> {
 }
 
 impl Attachments<'_> {
+    /// Writes into `row` the gradient g = ∂L/∂q of the distance L between
+    /// the attachments a and b (the line direction at both points) and
+    /// returns L; `None`, with `row` untouched, where they coincide and the
+    /// line has no direction.
+    #[inline]
+    pub(crate) fn distance_row(&self, row: &mut Row, a: &Attach, b: &Attach) -> Option<f64> {
+        let (pa, pb) = (self.ws.point(a), self.ws.point(b));
+        let d = pb - pa;
+        let l = d.norm();
+        if l <= 1e-12 {
+            return None;
+        }
+        let dir = d / l;
+        let zero = V3::zeros();
+        self.point_row(row, b.body, &pb, &dir, &zero, 1.0);
+        self.point_row(row, a.body, &pa, &dir, &zero, -1.0);
+        Some(l)
+    }
+
     /// Adds `sign · (lin · v_P + ang · ω)` per coordinate for the body
     /// `body` and world point `p` to `row`: the velocity of a world point P
     /// moved by coordinate k is `S_k,lin + S_k,ang × P`.

@@ -6,10 +6,9 @@
 //! Channel: deflection `L − L_ref`, rate `L̇`, force = tension.
 //! Jacobian row: the line direction at both points, slopes of the two laws.
 
-use super::{Attachments, Channel, Inputs, JacobianRows, Loads, line, range_error};
+use super::{Attachments, Channel, Inputs, JacobianRows, Loads, Segment, range_error};
 use crate::dynamics::Workspace;
-use crate::dynamics::spatial::V3;
-use crate::error::{Result, invalid};
+use crate::error::Result;
 use crate::model::Attach;
 use crate::model::compile::{Resolver, check_finite, law};
 use crate::spec::ElementSpec;
@@ -41,19 +40,12 @@ impl SpringDamper {
         else {
             unreachable!("dispatched by type")
         };
-        if let Some(l) = reference_length
-            && !(l.is_finite() && *l >= 0.0)
-        {
-            return Err(invalid(
-                format!("{p}.reference_length"),
-                "must be finite and ≥ 0",
-            ));
-        }
+        let l_ref = super::reference_length(p, *reference_length)?;
         check_finite(&format!("{p}.preload"), &[*preload])?;
         Ok(SpringDamper {
             a: r.attach(&format!("{p}.a"), a)?,
             b: r.attach(&format!("{p}.b"), b)?,
-            l_ref: reference_length.unwrap_or(f64::NAN),
+            l_ref,
             preload: *preload,
             spring: law(format!("{p}.spring"), spring)?,
             damper: law(format!("{p}.damper"), damper)?,
@@ -75,15 +67,8 @@ impl SpringDamper {
         inp: &Inputs,
         loads: &mut Loads,
     ) -> Result<()> {
-        let ws = &mut *loads.ws;
-        let (a, b) = (&self.a, &self.b);
-        let pa = ws.point(a);
-        let pb = ws.point(b);
-        let (e, l) = line(&pa, &pb);
-        let va = ws.body_velocity(a.body).velocity_at(&pa);
-        let vb = ws.body_velocity(b.body).velocity_at(&pb);
-        let ld = e.dot(&(vb - va));
-        let s = l - self.l_ref;
+        let seg = Segment::between(loads.ws, &self.a, &self.b);
+        let (s, ld) = (seg.l - self.l_ref, seg.rate);
         let f = self.preload
             + self
                 .spring
@@ -94,8 +79,7 @@ impl SpringDamper {
                 .eval(ld)
                 .map_err(|x| range_error(name, inp.t, x, "rate"))?;
         // Tension f pulls b towards a and a towards b.
-        ws.apply_force(a.body, &pa, &(e * f));
-        ws.apply_force(b.body, &pb, &(-e * f));
+        seg.pull(loads.ws, &self.a, &self.b, f);
         loads.out[ch] = Channel {
             deflection: s,
             rate: ld,
@@ -106,16 +90,9 @@ impl SpringDamper {
 
     #[inline]
     pub(crate) fn jacobian(&self, at: &Attachments, out: Channel, acc: &mut JacobianRows) {
-        let (pa, pb) = (at.ws.point(&self.a), at.ws.point(&self.b));
-        let d = pb - pa;
-        let l = d.norm();
-        if l <= 1e-12 {
+        let Some(l) = at.distance_row(acc.row, &self.a, &self.b) else {
             return;
-        }
-        let dir = d / l;
-        let zero = V3::zeros();
-        at.point_row(acc.row, self.b.body, &pb, &dir, &zero, 1.0);
-        at.point_row(acc.row, self.a.body, &pa, &dir, &zero, -1.0);
+        };
         acc.row.outer(acc.kq, -self.spring.slope(l - self.l_ref));
         acc.row.outer(acc.cv, -self.damper.slope(out.rate));
     }

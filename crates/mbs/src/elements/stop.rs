@@ -7,8 +7,7 @@
 //! (only while the stop pushes): the line direction or the coordinate, with
 //! stiffness `law'(p) + damping·ṗ` and damping `damping·p`.
 
-use super::{Attachments, Channel, Inputs, JacobianRows, Loads, line, range_error};
-use crate::dynamics::spatial::V3;
+use super::{Attachments, Channel, Inputs, JacobianRows, Loads, Segment, range_error};
 use crate::error::{Result, invalid};
 use crate::model::Attach;
 use crate::model::compile::{Resolver, law, nonneg};
@@ -89,13 +88,9 @@ impl Stop {
         let mut seg = None;
         let (x, xd) = match &self.on {
             StopOn::Distance(a, b) => {
-                let pa = ws.point(a);
-                let pb = ws.point(b);
-                let (e, l) = line(&pa, &pb);
-                let va = ws.body_velocity(a.body).velocity_at(&pa);
-                let vb = ws.body_velocity(b.body).velocity_at(&pb);
-                seg = Some((pa, pb, e));
-                (l, e.dot(&(vb - va)))
+                let s = Segment::between(ws, a, b);
+                seg = Some(s);
+                (s.l, s.rate)
             }
             StopOn::Coordinate(k) => (inp.q[*k], inp.qd[*k]),
         };
@@ -121,10 +116,8 @@ impl Stop {
         let push = sign * f;
         if push != 0.0 {
             match (&self.on, seg) {
-                (StopOn::Distance(a, b), Some((pa, pb, e))) => {
-                    ws.apply_force(b.body, &pb, &(e * push));
-                    ws.apply_force(a.body, &pa, &(-e * push));
-                }
+                // The push separates a and b: a negative tension.
+                (StopOn::Distance(a, b), Some(s)) => s.pull(ws, a, b, -push),
                 (StopOn::Coordinate(k), _) => loads.tau[*k] += push,
                 (StopOn::Distance(..), None) => {
                     unreachable!("a distance stop has its line")
@@ -146,16 +139,9 @@ impl Stop {
         }
         match &self.on {
             StopOn::Distance(a, b) => {
-                let (pa, pb) = (at.ws.point(a), at.ws.point(b));
-                let d = pb - pa;
-                let l = d.norm();
-                if l <= 1e-12 {
+                if at.distance_row(acc.row, a, b).is_none() {
                     return;
                 }
-                let dir = d / l;
-                let zero = V3::zeros();
-                at.point_row(acc.row, b.body, &pb, &dir, &zero, 1.0);
-                at.point_row(acc.row, a.body, &pa, &dir, &zero, -1.0);
             }
             StopOn::Coordinate(k) => acc.row.add(*k, 1.0),
         }

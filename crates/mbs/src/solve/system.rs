@@ -283,6 +283,24 @@ impl System {
         }
     }
 
+    /// Checks the lengths of q, q̇, z and an output of length n (`name`).
+    fn check_inputs(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        z: Option<&[f64]>,
+        (name, out): (&str, &[f64]),
+    ) -> Result<()> {
+        let n = self.dof();
+        self.check_len("q", q, n)?;
+        self.check_len("qd", qd, n)?;
+        self.check_len(name, out, n)?;
+        if let Some(z) = z {
+            self.check_len("z", z, self.model.n_states())?;
+        }
+        Ok(())
+    }
+
     /// The evaluation settings of the system itself (its contact mode and road).
     pub fn evaluation(&self) -> Evaluation {
         Evaluation {
@@ -360,13 +378,7 @@ impl System {
         z: Option<&[f64]>,
         qdd: &mut [f64],
     ) -> Result<()> {
-        let n = self.dof();
-        self.check_len("q", q, n)?;
-        self.check_len("qd", qd, n)?;
-        self.check_len("qdd", qdd, n)?;
-        if let Some(z) = z {
-            self.check_len("z", z, self.model.n_states())?;
-        }
+        self.check_inputs(q, qd, z, ("qdd", qdd))?;
         self.forces(t, q, qd, z, true, self.evaluation())?;
         if let Err(k) = self.ws.articulated(&self.model, &self.tau, qdd) {
             return Err(self.singular(k, t));
@@ -489,13 +501,8 @@ impl System {
         out: &mut [f64],
         ev: Evaluation,
     ) -> Result<()> {
+        self.check_inputs(q, qd, z, ("out", out))?;
         let n = self.dof();
-        self.check_len("q", q, n)?;
-        self.check_len("qd", qd, n)?;
-        self.check_len("out", out, n)?;
-        if let Some(z) = z {
-            self.check_len("z", z, self.model.n_states())?;
-        }
         self.forces(t, q, qd, z, false, ev)?;
         self.ws.rnea(&self.model, None, out);
         for k in 0..n {
