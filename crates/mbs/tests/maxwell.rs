@@ -206,6 +206,33 @@ fn modes_have_the_cubic_roots_and_the_fixed_base_root() {
 }
 
 #[test]
+fn linearised_dynamic_stiffness_is_the_complex_maxwell_stiffness() {
+    // Eliminating δz from the linearisation at frequency ω gives the
+    // dynamic stiffness D(ω) = −ω²M + iωB + K + K_z (iω − R_z)⁻¹ (R_q + iω R_v);
+    // for the slider it must be −ω² m + k1 + k·iωc/(k + iωc), the series
+    // spring-damper's complex stiffness.
+    let mut sys = System::flat(model(0.0, None));
+    let q = sys.model().q0().to_vec();
+    let sl = linearize_states(&mut sys, &q).unwrap();
+    let c = |x: f64| Complex::new(x, 0.0);
+    for omega in [1.0, 20.0, 100.0] {
+        let iw = Complex::new(0.0, omega);
+        let zx = (c(sl.rq[(0, 0)]) + iw * sl.rv[(0, 0)]) / (iw - sl.rz[(0, 0)]);
+        let d = c(-omega * omega * sl.lin.m[(0, 0)])
+            + iw * sl.lin.b[(0, 0)]
+            + c(sl.lin.k[(0, 0)])
+            + c(sl.kz[(0, 0)]) * zx;
+        let want = c(-omega * omega * M + K1) + c(K) * iw * C / (c(K) + iw * C);
+        // Tolerance 1e-8 relative: central differences of a linear model
+        // (truncation error zero, rounding ≈ ε·|Q|/h ≈ 1e-10 relative).
+        assert!(
+            (d - want).norm() < 1e-8 * want.norm(),
+            "ω = {omega}: {d} vs {want}"
+        );
+    }
+}
+
+#[test]
 fn element_jacobian_matches_finite_differences() {
     let mut sys = System::flat(model(9.81, Some((3000.0, 50.0))));
     let mut y = sys.model().initial_state();
