@@ -114,13 +114,8 @@ pub fn check_modules(root: &Path) -> Result<usize, String> {
 
 /// The (1-based line, path) of every forbidden path in `text` outside `//`
 /// comments (doc comments included: a doc link is not a dependency), for a
-/// file at the crate root's level (`super::` does not lead to the root).
-pub fn module_violations<'a>(text: &str, forbidden: &[&'a str]) -> Vec<(usize, &'a str)> {
-    module_violations_at(text, forbidden, 0)
-}
-
-/// [`module_violations`] for a file `depth` modules below the crate root,
-/// where `super::` repeated `depth` times is `crate::`. Grouped imports
+/// file `depth` modules below the crate root, where `super::` repeated
+/// `depth` times is `crate::` (0: no `super::` path is rewritten). Grouped imports
 /// (`use crate::{error::Result, solve::System};`, over several lines too)
 /// count as their members; a violation in a group is reported at the line
 /// of its `crate::{`.
@@ -396,7 +391,7 @@ mod tests {
                     use crate::solve::system::Evaluation;\n\
                     fn f(s: &mut crate::System) {} // crate::solve in a comment\n\
                     use crate::solvent;\n";
-        let v = module_violations(text, forbidden);
+        let v = module_violations_at(text, forbidden, 0);
         assert_eq!(v, vec![(3, "crate::solve"), (4, "crate::System")], "{v:?}");
     }
 
@@ -423,7 +418,7 @@ mod tests {
         let v = module_violations_at("use super::solve::System;\n", forbidden, 1);
         assert_eq!(v, vec![(1, "crate::solve")], "{v:?}");
         // Re-exports of the solvers at the crate root are caught by name.
-        let v = module_violations("fn g(e: crate::Evaluation) {}\n", forbidden);
+        let v = module_violations_at("fn g(e: crate::Evaluation) {}\n", forbidden, 0);
         assert_eq!(v, vec![(1, "crate::Evaluation")], "{v:?}");
     }
 
