@@ -89,7 +89,20 @@ pub fn wilson(successes: usize, trials: usize, confidence: f64) -> Result<(f64, 
     let z2 = z * z;
     let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
     let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    Ok(((centre - half).max(0.0), (centre + half).min(1.0)))
+    // At 0 (or n) successes the bound is exactly 0 (or 1) in exact arithmetic
+    // (centre = half); rounding leaves ~1e-18, so the bound is set after the
+    // computation rather than trusted to it.
+    let lo = if successes == 0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if successes == trials {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    Ok((lo, hi))
 }
 
 /// The `p`-quantile of ascending `sorted` values, p in [0, 1], by linear
@@ -179,10 +192,21 @@ mod tests {
             (lo - 0.4902).abs() < 1e-4 && (hi - 0.9433).abs() < 1e-4,
             "{lo} {hi}"
         );
-        let (lo, hi) = wilson(0, 20, 0.95).unwrap();
-        assert!(lo.abs() < 1e-15 && hi > 0.1 && hi < 0.2, "{lo} {hi}");
-        let (lo, hi) = wilson(20, 20, 0.95).unwrap();
-        assert!(hi > 1.0 - 1e-15 && lo > 0.8);
+        // At 0 (or n) successes the bound is exactly 0 (or 1): the closed form
+        // gives centre = half there, and the bound must print as 0, not 1.7e-18.
+        // The other end is z²/(n + z²) (0.1611 at n = 20, by hand; 1e-4); 1e-8:
+        // the normal quantile's relative error 1.15e-9 (Acklam), doubled by z².
+        let z2 = 1.959_963_984_540_054_f64.powi(2);
+        for n in [1, 7, 20, 128, 1000] {
+            let (lo, hi) = wilson(0, n, 0.95).unwrap();
+            assert_eq!(lo.to_bits(), 0.0_f64.to_bits(), "lower bound at 0 of {n}");
+            assert!((hi - z2 / (n as f64 + z2)).abs() < 1e-8, "{n}: {hi}");
+            let (lo, hi) = wilson(n, n, 0.95).unwrap();
+            assert_eq!(hi.to_bits(), 1.0_f64.to_bits(), "upper bound at {n} of {n}");
+            assert!((lo - n as f64 / (n as f64 + z2)).abs() < 1e-8, "{n}: {lo}");
+        }
+        let (_, hi) = wilson(0, 20, 0.95).unwrap();
+        assert!((hi - 0.1611).abs() < 1e-4, "{hi}");
         assert!(wilson(3, 2, 0.95).is_err() && wilson(0, 0, 0.95).is_err());
     }
 

@@ -9,6 +9,7 @@
 //! |---|---|
 //! | [`sampling`] | seeded Latin hypercube and Owen-scrambled Sobol points |
 //! | [`saltelli`] | the Saltelli design A, B, A_B⁽ⁱ⁾ and the first-order (Saltelli 2010) and total (Jansen 1999) indices with bootstrap intervals |
+//! | [`control`] | control-variate estimates of a mean (a cheap model's output as the control) |
 //! | [`interval`] | Wilson intervals for fractions, quantiles, Spearman's rank correlation, the normal quantile |
 //!
 //! ```
@@ -22,10 +23,12 @@
 //! # Ok::<(), sensitivity::SensitivityError>(())
 //! ```
 
+pub mod control;
 pub mod interval;
 pub mod saltelli;
 pub mod sampling;
 
+pub use control::{ControlVariate, control_variate, mean_and_variance_of_mean};
 pub use interval::{normal_quantile, quantile, spearman, wilson};
 pub use sampling::{Method, latin_hypercube, sobol};
 
