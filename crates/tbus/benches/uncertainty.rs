@@ -10,7 +10,7 @@
 
 use clap::Parser;
 use tbus::cli::{Cli, UncertaintyModels};
-use tbus::cmd::uncertainty::Context;
+use tbus::uncertainty::Context;
 
 fn main() {
     divan::main();
@@ -19,7 +19,16 @@ fn main() {
 fn context(models: UncertaintyModels) -> (Context, Vec<f64>) {
     let cli = Cli::parse_from(["tbus"]);
     let sc = tbus::scenario::Scenario::from_common(&cli.common).expect("default scenario");
-    let c = Context::new(&sc, &cli.common, models, false, false).expect("context");
+    let a = match Cli::parse_from(["tbus", "uncertainty"]).command {
+        Some(tbus::cli::Command::Uncertainty(a)) => a,
+        _ => unreachable!("the uncertainty subcommand parses"),
+    };
+    let s = tbus::uncertainty::Settings {
+        both: models == UncertaintyModels::Both,
+        ..tbus::cmd::uncertainty::settings(&a)
+    };
+    let data = tbus::models::vehicle(&cli.common).expect("vehicle");
+    let c = Context::new(data, &sc, &s).expect("context");
     let v = c.values(&vec![0.5; c.data.uncertainty.len()]);
     (c, v)
 }

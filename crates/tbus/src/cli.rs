@@ -178,6 +178,10 @@ pub struct UncertaintyArgs {
     /// Bootstrap resamples of the Sobol-index intervals (≥ 10).
     #[arg(long, default_value_t = 200)]
     pub bootstrap: usize,
+    /// Linear-only control vehicles per vehicle (the control variate of the
+    /// 29-body means; 0: none; with --models both only).
+    #[arg(long = "control-factor", default_value_t = 10)]
+    pub control_factor: usize,
     /// Worker threads (0: one per core; at most 4 per core).
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,

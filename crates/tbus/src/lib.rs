@@ -55,6 +55,8 @@ pub mod scenario;
 #[doc(hidden)]
 pub mod svg;
 #[doc(hidden)]
+pub mod uncertainty;
+#[doc(hidden)]
 pub mod warn;
 
 use crate::cli::{Cli, Command, StudyArgs};
