@@ -49,6 +49,8 @@ __all__ = [
     "sweep",
     "grid",
     "SweepResult",
+    "uncertainty",
+    "UncertaintyResult",
 ]
 
 __version__ = "0.1.0"
@@ -555,3 +557,4 @@ def frf(
 
 
 from ._sweep import SweepResult, grid, sweep  # noqa: E402
+from ._uncertainty import UncertaintyResult, uncertainty  # noqa: E402

@@ -83,3 +83,19 @@ def wheel_loads(
 ) -> str: ...
 def psd(x: list[float], sample_rate: float, segment: int) -> tuple[np.ndarray, np.ndarray, str]: ...
 def frf(vehicle: Vehicle | None, input: str, speed: float, points: int, model: str) -> tuple[str, str]: ...
+
+_Settings = tuple[int, int, str, bool, str, bool, bool, int, int]
+_Opts = tuple[float, float, Optional[float], str, float, Optional[float]]
+_Outcome = tuple[bool, dict[str, float], list[Optional[bool]], list[bool], str]
+
+def uncertainty_plan(
+    vehicle: Optional[Vehicle], track: Optional[Track], settings: _Settings, opts: _Opts
+) -> tuple[list[list[float]], list[list[float]], list[str]]: ...
+def uncertainty_evaluate(
+    vehicle: Optional[Vehicle], track: Optional[Track], settings: _Settings, opts: _Opts,
+    units: Sequence[Sequence[float]], linear: bool, jobs: int,
+) -> list[_Outcome]: ...
+def uncertainty_report(
+    vehicle: Optional[Vehicle], track: Optional[Track], settings: _Settings, opts: _Opts,
+    outcomes: Sequence[_Outcome], control: Sequence[_Outcome], timing: dict[str, float], out: Optional[str],
+) -> tuple[str, str]: ...

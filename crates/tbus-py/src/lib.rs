@@ -15,6 +15,8 @@
 //! C-ordered `float64` array (samples × columns), each handed to numpy without a
 //! copy (the values are copied once, from the history's columns into rows).
 
+mod uncertainty;
+
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
@@ -1230,5 +1232,8 @@ fn _tbus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frf, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_metric_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(uncertainty::uncertainty_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(uncertainty::uncertainty_evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(uncertainty::uncertainty_report, m)?)?;
     Ok(())
 }
