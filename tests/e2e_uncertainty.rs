@@ -204,9 +204,37 @@ fn a_two_model_study_reports_fractions_that_match_its_samples() {
                 .filter(|l| l.split(',').nth(col) == Some("1"))
                 .count();
             assert!((p - ones as f64 / decided as f64).abs() < 1e-12);
+            // A verdict the same in every vehicle: the Wilson bound at 0 (or n)
+            // is exactly 0 (or 1), and the report names the criterion that
+            // decides it: one that fails in at least one vehicle, by a negative
+            // margin (a conjunction that fails everywhere may fail on different
+            // criteria in different vehicles), or, when it holds everywhere, one
+            // that passes in every vehicle (each criterion of a conjunction must).
+            if ones == 0 || ones == decided {
+                let m = &c["margin"];
+                assert!(m.is_object(), "no margin for a constant verdict: {c}");
+                let of = m["of"].as_u64().unwrap() as usize;
+                let fails = m["fails"].as_u64().unwrap() as usize;
+                let mr: Vec<f64> = m["margin_range"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect();
+                if ones == 0 {
+                    assert_eq!(lo.to_bits(), 0.0_f64.to_bits(), "{c}");
+                    assert!(fails >= 1 && fails <= of && mr[0] < 0.0, "{m}");
+                } else {
+                    assert_eq!(hi.to_bits(), 1.0_f64.to_bits(), "{c}");
+                    assert!(fails == 0 && mr[0] > 0.0, "{m}");
+                }
+            }
         }
     }
+    // The linear control sample: 10 linear vehicles per vehicle by default.
+    assert_eq!(r["control_samples"].as_u64(), Some(20));
     let md = std::fs::read_to_string(d.join("u/report.md")).unwrap();
+    assert!(md.contains("## Cost"), "{md}");
     assert!(
         md.contains("conclusion 4") && md.contains("% of plausible vehicles"),
         "{md}"

@@ -9,6 +9,7 @@ second worker (ideal 2 on 2 idle cores; less when other work shares the cores).
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -24,7 +25,7 @@ def timed(n_workers: int, samples: int):
         # Warm-up: each worker imports tbus and builds the default vehicle once.
         client.run(lambda: tbus.Vehicle.default())
         t0 = time.perf_counter()
-        r = tbus.uncertainty(samples=samples, seed=17, control_factor=10, executor=client, chunk_size=1)
+        r = tbus.uncertainty(samples=samples, seed=17, control_factor=10, executor=client)
         return time.perf_counter() - t0, r
 
 
@@ -38,6 +39,7 @@ def main() -> None:
     print(f"1 worker:  {t1:.1f} s")
     print(f"2 workers: {t2:.1f} s")
     print(f"ratio 1/2 workers: {t1 / t2:.2f}")
+    print(f"load average (1, 5, 15 min): {os.getloadavg()} on {os.cpu_count()} cores")
 
 
 if __name__ == "__main__":

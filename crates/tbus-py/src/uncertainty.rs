@@ -20,6 +20,9 @@ pub type PySettings = (usize, u64, String, bool, String, bool, bool, usize, usiz
 /// The run options: speed (km/h), sample rate (Hz), end time (s), method, rtol, atol.
 pub type PyOpts = (f64, f64, Option<f64>, String, f64, Option<f64>);
 
+/// The design: the points, the control sample's points, the parameter names.
+pub type PyPlan = (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<String>);
+
 /// One outcome: ok, metrics by name, conclusions, rankings, message ("" when ok).
 pub type PyOutcome = (
     bool,
@@ -113,7 +116,7 @@ pub fn uncertainty_plan(
     track: Option<PyRef<'_, Track>>,
     settings: PySettings,
     opts: PyOpts,
-) -> PyResult<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<String>)> {
+) -> PyResult<PyPlan> {
     let s = self::settings(py, &settings)?;
     let o = self::opts(py, &opts)?;
     let v = or_default_vehicle(py, vehicle)?;
@@ -150,7 +153,10 @@ pub fn uncertainty_evaluate(
     let v = or_default_vehicle(py, vehicle)?;
     let t = or_paper_track(py, track)?;
     run(py, || {
-        let (ctx, _) = context(v.get(), t.get(), &s, &o)?;
+        // The context alone (a worker evaluates a chunk; the plan is not needed).
+        let v = v.get();
+        let sc = o.scenario(t.get(), &v.params()?.tyres())?;
+        let ctx = Context::new(v.data.clone(), &sc, &s)?;
         let k = ctx.data.uncertainty.len();
         if let Some((i, u)) = units
             .iter()

@@ -391,11 +391,18 @@ fn cost(s: &mut String, r: &UncertaintyReport) {
     };
     let _ = write!(
         s,
-        "\n## Cost\n\n- {} per vehicle ({} models), {:.3} s of one thread",
-        r.runs, r.models, per
+        "\n## Cost\n\n- {} vehicles ({} models): {:.3} s per vehicle and thread (wall clock, on {} threads)",
+        r.runs,
+        r.models,
+        per,
+        t("threads").unwrap_or(1.0)
     );
     if let Some(c) = t("per_control_vehicle_s") {
-        let _ = write!(s, "; linear model alone: {:.4} s", c);
+        let _ = write!(
+            s,
+            "; {} control vehicles, the linear model alone: {:.4} s",
+            r.control_samples, c
+        );
     }
     let z = sensitivity::normal_quantile(0.5 + CONFIDENCE / 2.0).unwrap_or(1.96);
     // Half-width of the Wilson interval ≈ z √(p(1 − p)/n): the worst case p = ½
