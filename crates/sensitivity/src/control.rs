@@ -1,7 +1,7 @@
 //! Control variates: a cheap model's output as a control for an expensive one's mean.
 //!
 //! n paired samples (xᵢ, yᵢ) of the expensive output Y and the cheap output X at the
-//! same inputs, and an independent estimate μ̂ₓ of E[X] from a large cheap-only
+//! same inputs, and an independent estimate μ̂ₓ of E(X) from a large cheap-only
 //! sample of size m (variance of that estimate v = s²ₓ/m). The estimator
 //!
 //! Ŷ = ȳ − β (x̄ − μ̂ₓ),  β = cov(x, y) / var(x) (least squares on the pairs),
@@ -53,8 +53,8 @@ pub fn mean_and_variance_of_mean(x: &[f64]) -> Result<(f64, f64)> {
     Ok((m, v / x.len() as f64))
 }
 
-/// The control-variate estimate of E[Y] from the pairs (`x`, `y`) and an
-/// independent estimate `mu_x` of E[X] whose variance is `var_mu_x` (0 for a known
+/// The control-variate estimate of E(Y) from the pairs (`x`, `y`) and an
+/// independent estimate `mu_x` of E(X) whose variance is `var_mu_x` (0 for a known
 /// mean).
 ///
 /// # Errors
@@ -137,7 +137,7 @@ mod tests {
     use rand::RngExt as _;
     use rand::SeedableRng as _;
 
-    /// Y = X + 0.3 (U − ½) with X, U uniform on [0, 1): E[Y] = ½, var X = 1/12,
+    /// Y = X + 0.3 (U − ½) with X, U uniform on [0, 1): E(Y) = ½, var X = 1/12,
     /// var Y = 1.09/12, ρ² = 1/1.09, so 1/(1 − ρ²) = 1.09/0.09 = 12.11 and, with a
     /// control sample m = 10 n, 1/((1 − ρ²) + ρ²/10) = 5.74.
     fn pairs(rng: &mut rand_chacha::ChaCha8Rng, n: usize) -> (Vec<f64>, Vec<f64>) {
@@ -187,7 +187,7 @@ mod tests {
                 (stated / want - 1.0).abs() < 0.15,
                 "{m:?}: stated {stated}, closed form {want}"
             );
-            // Both estimators are unbiased for E[Y] = ½: within 4 standard errors
+            // Both estimators are unbiased for E(Y) = ½: within 4 standard errors
             // of the mean over the replicates.
             assert!((mp - 0.5).abs() < 4.0 * (vp / reps as f64).sqrt(), "{mp}");
             assert!((mc - 0.5).abs() < 4.0 * (vc / reps as f64).sqrt(), "{mc}");

@@ -44,7 +44,7 @@ use crate::models;
 use crate::report::{self, Coverage, Modes};
 use crate::scenario::{AxleEvent, Scenario, axle_events, last_obstacle_end};
 
-pub use estimate::{criteria, drivers, fraction};
+pub use estimate::{Compare, Criterion, criteria, drivers, fraction};
 pub use write::{histogram_svg, markdown, samples_csv};
 
 /// What a study asks for (the options of `tbus uncertainty`).
