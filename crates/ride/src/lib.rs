@@ -12,7 +12,7 @@
 //! | [`weighting`] | ISO 2631-1 Annex A weightings Wk, Wd, Wc, We, Wf, Wj: analogue H(f), exact FFT weighting of a record |
 //! | [`comfort`] | a_w, VDV, running RMS and MTVV, crest factor, the §6.3.3 ratios, Annex C comfort bands, multi-axis totals |
 //! | [`wheel`] | dynamic load coefficient, min/max force, time off the road, lift-offs |
-//! | [`psd`] | Welch PSD (Hann, overlap, detrend), RMS and weighted RMS from a PSD |
+//! | [`psd`] | Welch PSD (Hann, overlap, detrend; batch or streaming), RMS and weighted RMS from a PSD |
 //!
 //! ```
 //! use ride::{Weighting, RunningRms, comfort_metrics};
@@ -42,7 +42,9 @@ pub use comfort::{
     weighted_rms,
 };
 pub use error::RideError;
-pub use psd::{Detrend, Psd, WelchOptions, rms_from_psd, weighted_rms_from_psd, welch};
+pub use psd::{
+    Detrend, Psd, WelchOptions, WelchStream, rms_from_psd, weighted_rms_from_psd, welch,
+};
 pub use weighting::{Weighting, WeightingParams, WeightingPlan};
 pub use wheel::{WheelLoadMetrics, wheel_load_metrics};
 

@@ -224,3 +224,70 @@ fn weighted_rms_from_psd_agrees_with_weighting_white_noise_in_time() {
         "time {rms_time} vs psd {rms_psd}"
     );
 }
+
+#[test]
+fn the_streaming_welch_equals_the_batch_welch() {
+    // WelchStream buffers one segment and transforms it when its last sample
+    // arrives; welch slices the whole record. Both do the same floating-point
+    // operations in the same order, so the results agree to rounding: 1e-12
+    // relative (per bin, against the largest bin) leaves room for a different
+    // summation order in a future FFT plan while any buffering error (a wrong
+    // or shifted segment) changes bins by O(1).
+    for (n, l, overlap, detrend) in [
+        (10_000, 1024, 0.5, Detrend::Mean),
+        (9_001, 1000, 0.25, Detrend::None),
+        (4_097, 4096, 0.5, Detrend::Mean),
+        (5_000, 333, 0.0, Detrend::Mean),
+    ] {
+        let x = noise(2.0, n, n as u64);
+        let opts = WelchOptions {
+            segment_len: l,
+            overlap,
+            detrend,
+        };
+        let want = welch(&x, 250.0, &opts).unwrap();
+        let mut s = ride::WelchStream::new(250.0, &opts).unwrap();
+        for &v in &x {
+            s.push(v);
+        }
+        assert_eq!(s.len(), n);
+        let got = s.finish().unwrap();
+        assert_eq!(got.averages, want.averages, "n {n}, L {l}");
+        assert_eq!(got.step, want.step);
+        assert_eq!(got.frequency.len(), want.frequency.len());
+        let top = want.density.iter().cloned().fold(0.0, f64::max);
+        for (k, (a, b)) in got.density.iter().zip(&want.density).enumerate() {
+            assert!((a - b).abs() <= 1e-12 * top, "bin {k}: {a} vs {b}");
+        }
+        for (a, b) in got.frequency.iter().zip(&want.frequency) {
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0));
+        }
+        assert!((got.enbw - want.enbw).abs() <= 1e-12 * want.enbw);
+    }
+}
+
+#[test]
+fn the_streaming_welch_refuses_what_welch_refuses() {
+    let opts = WelchOptions::new(64);
+    let mut s = ride::WelchStream::new(100.0, &opts).unwrap();
+    for k in 0..10 {
+        s.push(k as f64);
+    }
+    assert!(matches!(
+        s.finish(),
+        Err(RideError::RecordShorterThanSegment {
+            len: 10,
+            segment: 64
+        })
+    ));
+    let mut s = ride::WelchStream::new(100.0, &opts).unwrap();
+    for k in 0..100 {
+        s.push(if k == 70 { f64::NAN } else { 1.0 });
+    }
+    assert!(matches!(
+        s.finish(),
+        Err(RideError::NonFinite { index: 70, .. })
+    ));
+    assert!(ride::WelchStream::new(0.0, &opts).is_err());
+    assert!(ride::WelchStream::new(100.0, &WelchOptions::new(1)).is_err());
+}
