@@ -105,5 +105,5 @@ pub use spec::{
     BodySpec, CoordinateRef, ElementSpec, GROUND, JointSpec, JointType, MarkerRef, MarkerSpec,
     ModelSpec, PreloadSpec, StopTarget,
 };
-pub use system::{Channel, ContactMode, Evaluation, System};
+pub use system::{BodyFrame, Channel, ContactMode, Evaluation, System};
 pub use table::{Extrapolation, Interpolation, Law, Table};

@@ -41,6 +41,16 @@
 //! quantity is positive in compression, and spring + bump + rebound is the whole
 //! elastic force between the ends.
 //!
+//! Per body `<b>` of the 29-body model (29-body only; not part of `all`, ask
+//! for them by name): the pose of the body's frame in the world frame,
+//! `body_<b>_x`, `body_<b>_y`, `body_<b>_z` (m, the frame origin) and
+//! `body_<b>_rx`, `body_<b>_ry`, `body_<b>_rz` (rad, Bryant angles x-y'-z'':
+//! body → world rotation R = Rx(rx)·Ry(ry)·Rz(rz), so rx, rz in (−π, π] and ry
+//! in [−π/2, π/2]; a spinning wheel's angles wrap). From `mbs`'s forward
+//! kinematics of the whole state (`mbs::System::body_frames`), so they show every
+//! coordinate (steering, rod travel, seat bounce), not just the paper's seven.
+//! [`pose_channels`] lists them.
+//!
 //! # Sources
 //! - 7-DOF ([`seven()`]): `linear7`'s exact q, q̇, q̈; point accelerations
 //!   `z̈ − x θ̈ + y φ̈`; element values from its own linear elements (deflection
@@ -139,6 +149,9 @@ pub(crate) enum Quantity {
     DamperForce(usize),
     BumpStop(usize),
     ReboundStop(usize),
+    /// Body (index into the model's bodies) and pose component
+    /// ([`POSE_COMPONENTS`]).
+    Pose(usize, usize),
 }
 
 impl Quantity {
@@ -478,6 +491,32 @@ impl Layout {
     }
 }
 
+/// The pose components of a body pose channel, in column order: `x`, `y`, `z`
+/// (m), `rx`, `ry`, `rz` (rad).
+pub const POSE_COMPONENTS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+
+/// Bryant angles [rx, ry, rz] (rad) of a rotation matrix R = Rx(rx)·Ry(ry)·Rz(rz)
+/// (row-major): ry = asin(R₀₂), rx = atan2(−R₁₂, R₂₂), rz = atan2(−R₀₁, R₀₀).
+#[must_use]
+pub fn bryant_angles(r: &[[f64; 3]; 3]) -> [f64; 3] {
+    [
+        (-r[1][2]).atan2(r[2][2]),
+        r[0][2].clamp(-1.0, 1.0).asin(),
+        (-r[0][1]).atan2(r[0][0]),
+    ]
+}
+
+/// The names of the body pose channels of a 29-body model, body order of
+/// `mbs::Model::body_names`, six per body ([`POSE_COMPONENTS`]).
+#[must_use]
+pub fn pose_channels(tb: &Trolleybus) -> Vec<String> {
+    tb.model()
+        .body_names()
+        .iter()
+        .flat_map(|b| POSE_COMPONENTS.iter().map(move |c| format!("body_{b}_{c}")))
+        .collect()
+}
+
 /// Every channel of a vehicle (both models), in catalogue order.
 ///
 /// # Errors
@@ -493,7 +532,11 @@ pub(crate) fn select(
     model: &'static str,
 ) -> Result<Vec<(Channel, Quantity)>, TrolleybusError> {
     if names.contains(&"all") {
-        return Ok(entries);
+        // The 174 pose columns are asked for by name (the 3D view's data).
+        return Ok(entries
+            .into_iter()
+            .filter(|(_, q)| !matches!(q, Quantity::Pose(..)))
+            .collect());
     }
     let mut out: Vec<(Channel, Quantity)> = Vec::with_capacity(names.len());
     for name in names {
@@ -774,7 +817,8 @@ impl Trolleybus {
 
     pub(crate) fn channel_entries(&self) -> Vec<(Channel, Quantity)> {
         let has = |name: String| self.model.channel_index(&name).is_some();
-        self.layout
+        let mut v: Vec<(Channel, Quantity)> = self
+            .layout
             .entries()
             .into_iter()
             .filter(|(c, q)| {
@@ -789,14 +833,43 @@ impl Trolleybus {
                         _ => true,
                     }
             })
-            .collect()
+            .collect();
+        for (b, body) in self.model.body_names().iter().enumerate() {
+            for (k, c) in POSE_COMPONENTS.iter().enumerate() {
+                let (unit, meaning) = if k < 3 {
+                    ("m", format!("world {c} of the {body} body frame's origin"))
+                } else {
+                    (
+                        "rad",
+                        format!(
+                            "Bryant angle {c} of the {body} body frame (R = Rx(rx)·Ry(ry)·Rz(rz), body → world)"
+                        ),
+                    )
+                };
+                v.push((
+                    Channel {
+                        name: format!("body_{body}_{c}"),
+                        unit,
+                        meaning,
+                        models: Models::Nonlinear,
+                    },
+                    Quantity::Pose(b, k),
+                ));
+            }
+        }
+        v
     }
 
     /// The channels this vehicle and variant compute (the stops only with
-    /// nonlinear air springs).
+    /// nonlinear air springs), without the body poses ([`pose_channels`],
+    /// which [`Self::simulate_channels`] also computes).
     #[must_use]
     pub fn channels(&self) -> Vec<Channel> {
-        self.channel_entries().into_iter().map(|(c, _)| c).collect()
+        self.channel_entries()
+            .into_iter()
+            .filter(|(_, q)| !matches!(q, Quantity::Pose(..)))
+            .map(|(c, _)| c)
+            .collect()
     }
 
     /// Simulates a passage from static equilibrium at t = 0 with the integrator
@@ -905,6 +978,8 @@ impl Trolleybus {
             .collect();
         let mut kin = PointKinematics::new(self, &targets)?;
         let need_qdd = sel.iter().any(|(_, q)| q.needs_accelerations());
+        let need_poses = sel.iter().any(|(_, q)| matches!(q, Quantity::Pose(..)));
+        let mut poses: Vec<[f64; 6]> = Vec::new();
         let rx = model.coordinate_index("car_body", 3).unwrap_or(0);
         let ry = model.coordinate_index("car_body", 4).unwrap_or(0);
 
@@ -930,6 +1005,13 @@ impl Trolleybus {
             }
             if !point_sel.is_empty() {
                 kin.vertical(model, q, qd, &qdd, &mut az);
+            }
+            if need_poses {
+                poses.clear();
+                for f in sys.body_frames(s.y)? {
+                    let (o, a) = (f.origin, bryant_angles(&f.rotation));
+                    poses.push([o[0], o[1], o[2], a[0], a[1], a[2]]);
+                }
             }
             let out = s.outputs;
             let mut next_point = 0;
@@ -963,6 +1045,7 @@ impl Trolleybus {
                     // mbs stops: force ≥ 0 pushing back into the range.
                     Quantity::BumpStop(_) => o.force,
                     Quantity::ReboundStop(_) => -o.force,
+                    Quantity::Pose(b, k) => poses[b][k],
                 });
             }
             Ok(())
@@ -1076,5 +1159,72 @@ mod tests {
             .expect("build");
         // Linear air springs have no stops.
         assert_eq!(lin.channels().len(), len - 12);
+    }
+}
+
+#[cfg(test)]
+mod pose_tests {
+    use super::*;
+    use crate::Variant;
+
+    #[test]
+    fn body_poses_follow_the_joint_coordinates_and_the_sprung_cog() {
+        // Over a short passage of the paper's track: the car body hangs from the
+        // ground by a free joint whose rotations are Bryant angles, so its pose
+        // angles rx, ry recovered from the rotation matrix must equal the paper's
+        // φ, θ (the joint coordinates) plus their static values; and the sprung
+        // CoG marker at origin + R·c (c its body coordinates at rest) must rise by
+        // the paper's z. Rounding only (atan2 of matrix entries built from the same
+        // angles; lengths of a few metres): 1e-12.
+        let data = VehicleData::skoda_21tr().expect("data");
+        let tb = Trolleybus::build(&data, Variant::Nonlinear).expect("build");
+        let names = pose_channels(&tb);
+        assert_eq!(names.len(), 6 * tb.model().n_bodies());
+        let passage = road::Passage::new(
+            road::Track::skoda_vyzkum(),
+            road::Motion::constant(40.0 / 3.6).unwrap(),
+            tb.road_tyres(),
+        )
+        .unwrap();
+        let times: Vec<f64> = (0..=60).map(|k| 2.0 + k as f64 * 0.01).collect();
+        let want = [
+            "body_car_body_x",
+            "body_car_body_y",
+            "body_car_body_z",
+            "body_car_body_rx",
+            "body_car_body_ry",
+            "body_car_body_rz",
+        ];
+        let h = tb
+            .simulate_channels(&passage, &times, &Trolleybus::integrator_options(), &want)
+            .unwrap();
+        let col = |n: &str| &h.columns[h.names.iter().position(|m| m == n).unwrap()];
+        let mut sys = mbs::System::flat(tb.model().clone());
+        let y0 = tb.equilibrium_state();
+        let f0 = sys.body_frames(&y0).unwrap();
+        let cb = tb.model().body_index("car_body").unwrap();
+        let (o0, r0) = (f0[cb].origin, f0[cb].rotation);
+        let a0 = bryant_angles(&r0);
+        let cog0 = sys
+            .marker_position("car_body", Some("sprung_cog"), &y0)
+            .unwrap();
+        // c = R0ᵀ (cog0 − o0).
+        let c: [f64; 3] =
+            std::array::from_fn(|j| (0..3).map(|i| r0[i][j] * (cog0[i] - o0[i])).sum());
+        let mut moved = 0.0_f64;
+        for k in 0..times.len() {
+            let (phi, theta, z) = (col("phi")[k], col("theta")[k], col("z")[k]);
+            let (rx, ry) = (col("body_car_body_rx")[k], col("body_car_body_ry")[k]);
+            assert!((rx - a0[0] - phi).abs() < 1e-12, "rx {rx} vs φ {phi}");
+            assert!((ry - a0[1] - theta).abs() < 1e-12, "ry {ry} vs θ {theta}");
+            let r = mbs::spatial::bryant(&[rx, ry, col("body_car_body_rz")[k]]);
+            let cog_z = col("body_car_body_z")[k] + (0..3).map(|j| r[(2, j)] * c[j]).sum::<f64>();
+            assert!((cog_z - cog0[2] - z).abs() < 1e-12, "{cog_z} vs z {z}");
+            moved = moved.max(z.abs());
+        }
+        assert!(moved > 1e-3, "the body moved {moved} m");
+        // Not part of `all`.
+        let all = tb.channel_columns(&["all"]).unwrap().0;
+        assert!(!all.iter().any(|n| n.starts_with("body_car_body_x")));
     }
 }

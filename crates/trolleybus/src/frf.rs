@@ -109,7 +109,7 @@ impl Trolleybus {
         let entries: Vec<(Channel, Quantity)> = self
             .channel_entries()
             .into_iter()
-            .filter(|(_, q)| !matches!(q, Quantity::TyreContact(_)))
+            .filter(|(_, q)| !matches!(q, Quantity::TyreContact(_) | Quantity::Pose(..)))
             .collect();
         let missing = |name: String| TrolleybusError::MissingItem {
             item: "model outputs".to_string(),
@@ -359,7 +359,8 @@ impl Linearised {
                 -at(&r.force)
             }
             Quantity::DamperRate(_) => -at(&r.rate),
-            Quantity::TyreContact(_) => Complex::default(),
+            // Filtered out of the entries (no linear response of a contact flag; poses are absolute).
+            Quantity::TyreContact(_) | Quantity::Pose(..) => Complex::default(),
         }
     }
 }

@@ -58,6 +58,16 @@ pub(crate) struct JacobianScratch {
     pub row: Row,
 }
 
+/// The pose of a body's frame in the world frame ([`System::body_frames`]): a
+/// point with body coordinates p is at `origin + rotation · p`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyFrame {
+    /// The frame's origin (m, world frame).
+    pub origin: [f64; 3],
+    /// Rotation matrix R, body → world, row-major: `rotation[i][j]` = R_ij.
+    pub rotation: [[f64; 3]; 3],
+}
+
 /// A model coupled to a road input, with its evaluation data and contact state.
 #[derive(Debug)]
 pub struct System {
@@ -453,6 +463,26 @@ impl System {
         (0..self.model.n_bodies())
             .map(|b| self.ws.body_com(&self.model, b))
             .collect()
+    }
+
+    /// World pose of every body's frame at state y (body order of
+    /// [`Model::body_names`]), one kinematics pass.
+    ///
+    /// # Errors
+    /// A wrong state length.
+    pub fn body_frames(&mut self, y: &[f64]) -> Result<Vec<BodyFrame>> {
+        let n = self.dof();
+        self.check_len("y", y, 2 * n)?;
+        self.ws.kinematics(&self.model, &y[..n], &y[n..2 * n]);
+        Ok((0..self.model.n_bodies())
+            .map(|b| {
+                let r = self.ws.body_rotation(b);
+                BodyFrame {
+                    origin: self.ws.body_origin(b),
+                    rotation: std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])),
+                }
+            })
+            .collect())
     }
 
     /// World positions (m) of several markers at state y, with one kinematics pass
