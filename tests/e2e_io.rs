@@ -90,7 +90,7 @@ fn a_study_replaces_its_directory_whole_and_refuses_foreign_files() {
     let o = tbus(&args(&study("o", &[])), &d);
     assert!(o.status.success(), "{}", stderr(&o));
     let first = files_in(&d.join("o"));
-    assert_eq!(first.len(), 15, "{first:?}");
+    assert_eq!(first.len(), 16, "{first:?}");
     // A second run at another speed replaces every file.
     let o = tbus(&args(&study("o", &["--speed", "30"])), &d);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -134,7 +134,7 @@ fn an_interrupted_study_leaves_the_old_set_and_no_temporaries() {
             stderr(&out)
         );
         assert_eq!(files_in(&d), vec!["o"], "after {delay_ms} ms");
-        assert_eq!(files_in(&d.join("o")).len(), 15);
+        assert_eq!(files_in(&d.join("o")).len(), 16);
         let report = std::fs::read(d.join("o/report.json")).unwrap();
         // Interrupted during the publication, the run finishes it first: then the
         // new complete set is there (a whole report of this run), else the old one.
@@ -183,7 +183,7 @@ fn two_studies_into_one_directory_never_mix() {
         50.0
     };
     assert!(report.contains(&format!("\"speed_kmh\": {speed}")));
-    assert_eq!(files_in(&d.join("o")).len(), 15);
+    assert_eq!(files_in(&d.join("o")).len(), 16);
     assert_eq!(files_in(&d), vec!["o"]);
     std::fs::remove_dir_all(&d).ok();
 }

@@ -3,9 +3,10 @@
 //   1. no console errors and no uncaught exceptions while loading and using it;
 //   2. every plot canvas is non-blank (enough non-background pixels);
 //   3. the time slider moves the 3D model: two renders at different times differ
-//      in the model's region, and the sprung CoG's rendered position (the centroid
-//      of the magenta probe's pixels) matches the position computed from z in
-//      nonlinear.csv (read here, not from the page) to PIXEL_TOL;
+//      in the model's region, and the driver seat's rendered body-frame origin
+//      (the centroid of the magenta probe's pixels) matches its pose in
+//      poses.csv (read here, not from the page), projected here with the
+//      camera's matrices, to PIXEL_TOL;
 //   4. the page's embedded data equal the CSV values at every kept sample;
 //   5. a click on a mode row animates the model; a tyre off the road (by
 //      nonlinear_ride.csv) is drawn red; zooming one plot zooms all;
@@ -126,7 +127,7 @@ try {
   const data = await page.evaluate(() => window.__tbus.data);
   const csv = {};
   // Time plots carry CSV samples; the PSD plots are derived (tbus psd writes them).
-  const timeCharts = data.charts.filter((c) => c.group !== "psd");
+  const timeCharts = data.charts.filter((c) => c.group !== "psd" && c.group !== "frf");
   for (const c of timeCharts) for (const s of c.series) if (!csv[s.file]) csv[s.file] = readCsv(s.file);
   let compared = 0;
   const bad = [];
@@ -155,7 +156,17 @@ try {
     // At rest, and where the body is highest above or below equilibrium (from the CSV).
     let kMax = 0;
     non.z.forEach((v, k) => { if (Math.abs(v) > Math.abs(non.z[kMax])) kMax = k; });
-    const tA = 0.0, tB = non.t[kMax];
+    let tB = non.t[kMax];
+    if (fs.existsSync(path.join(runDir, "poses.csv"))) {
+      // Where the driver seat is highest above or below rest.
+      const ps = readCsv("poses.csv"), sz = ps.body_driver_seat_z;
+      if (sz) {
+        let f = 0;
+        sz.forEach((v, k) => { if (Math.abs(v - sz[0]) > Math.abs(sz[f] - sz[0])) f = k; });
+        tB = ps.t[f];
+      }
+    }
+    const tA = 0.0;
     // Moves the time slider (as a user drags it) to the frame nearest t.
     const grab = async (t) => page.evaluate((t) => {
       const mt = window.__tbus.data.motion.t;
@@ -176,7 +187,7 @@ try {
         if (d[i] > 200 && d[i + 1] < 90 && d[i + 2] > 200) { sx += x + 0.5; sy += y + 0.5; n++; }
       }
       (window.__tbus.snaps = window.__tbus.snaps || []).push(d);
-      return { t: window.__tbus.frameTime(), probe: n ? [sx / n, sy / n, n] : null,
+      return { t: window.__tbus.frameTime(), f, probe: n ? [sx / n, sy / n, n] : null,
         scale: Number(document.getElementById("exaggerate").value) };
     }, t);
     const a = await grab(tA), b = await grab(tB);
@@ -194,17 +205,30 @@ try {
       await page.screenshot({ path: path.join(shotDir, "page.png") });
     }
     check(`3D renders at t = ${a.t.toFixed(3)} s and ${b.t.toFixed(3)} s differ`, diff > 500, `${diff} px differ`);
-    for (const s of [a, b]) {
-      const row = Math.round(s.t / dt);
-      const z = non.z[row];
-      const want = await page.evaluate(({ z, k }) => {
-        const p = window.__tbus.data.scene.pivots.body;
-        return window.__tbus.three.toCanvas([p[0], p[1], p[2] + k * z]);
-      }, { z, k: s.scale });
-      const got = s.probe;
-      const err = got ? Math.hypot(got[0] - want[0], got[1] - want[1]) : Infinity;
-      check(`sprung CoG on screen at t = ${s.t.toFixed(3)} s where nonlinear.csv's z = ${(z * 1e3).toFixed(2)} mm puts it`,
-        err <= PIXEL_TOL, got ? `rendered (${got[0].toFixed(1)}, ${got[1].toFixed(1)}), expected (${want[0].toFixed(1)}, ${want[1].toFixed(1)}), ${err.toFixed(2)} px` : "probe not found");
+    const probeBody = await page.evaluate(() => window.__tbus.three.probeBody);
+    check("the 3D view moves every body by its pose (poses.csv)", !!probeBody, probeBody ? "" : "no poses in the page");
+    if (probeBody) {
+      // The probe sits on the body frame's origin. Expected: its pose in
+      // poses.csv (row f = frame f; row 0 is the rest state the run starts
+      // from), displacement exaggerated k times, projected here with the
+      // camera's view and projection matrices (column-major 4×4).
+      const poses = readCsv("poses.csv");
+      const cam = await page.evaluate(() => window.__tbus.three.cameraMatrices());
+      const mul = (m, v) => [0, 1, 2, 3].map((i) => m[i] * v[0] + m[4 + i] * v[1] + m[8 + i] * v[2] + m[12 + i] * v[3]);
+      const project = (w) => {
+        const c = mul(cam.proj, mul(cam.view, [w[0], w[1], w[2], 1]));
+        return [(c[0] / c[3] + 1) / 2 * cam.width, (1 - c[1] / c[3]) / 2 * cam.height];
+      };
+      for (const s of [a, b]) {
+        const o = ["x", "y", "z"].map((c) => poses[`body_${probeBody}_${c}`]);
+        const rowT = poses.t[s.f];
+        const w = o.map((col) => col[0] + s.scale * (col[s.f] - col[0]));
+        const want = project(w);
+        const got = s.probe;
+        const err = got ? Math.hypot(got[0] - want[0], got[1] - want[1]) : Infinity;
+        check(`${probeBody} on screen at t = ${s.t.toFixed(3)} s where poses.csv puts it (row t = ${rowT}, z moved ${((o[2][s.f] - o[2][0]) * 1e3).toFixed(2)} mm)`,
+          err <= PIXEL_TOL && rowT === s.t, got ? `rendered (${got[0].toFixed(1)}, ${got[1].toFixed(1)}), expected (${want[0].toFixed(1)}, ${want[1].toFixed(1)}), ${err.toFixed(2)} px` : "probe not found");
+      }
     }
     // Tyres off the road turn red: at a frame where nonlinear_ride.csv says a
     // tyre is in the air, red pixels appear; at rest there are none.

@@ -52,10 +52,11 @@
   ghostLab.appendChild(document.createTextNode(" show the 7-DOF model as a ghost"));
   const modeInfo = el("div", { id: "modeinfo", class: "note" }, controls);
   el("div", { class: "note", text:
-    "Each body moves with the part it hangs from (car body: φ, θ, z; front half axles: " +
-    "z1, z2; rear axle: z3, φ3), from the seven coordinates of the run. Red tyre: off " +
-    "the road. Green lines: air springs; orange: bushings (rod ends, damper top eyes); " +
-    "black dots: joints; magenta dot: the sprung CoG. Drag to orbit, wheel to zoom." }, controls);
+    "Every body moves by its own pose from the full 47-coordinate state of the 29-body run " +
+    "(poses.csv: steering, rod travel and seat bounce included); the ghost moves by the 7-DOF " +
+    "model's seven coordinates; a mode moves the bodies by the seven coordinates of its shape. " +
+    "Magenta dot: the driver seat's body-frame origin. Red tyre: off the road. Green lines: air springs; orange: bushings (rod ends, damper top eyes); " +
+    "black dots: joints. Drag to orbit, wheel to zoom." }, controls);
 
   // ---- modes table ----
   const modesBox = el("div", {}, app);
@@ -105,7 +106,7 @@
     if (syncing) return;
     syncing = true;
     xRange = { min, max };
-    for (const c of charts) if (c.u && c.u !== src && c.chart.group !== "psd") c.u.setScale("x", { min, max });
+    for (const c of charts) if (c.u && c.u !== src && c.chart.group !== "psd" && c.chart.group !== "frf") c.u.setScale("x", { min, max });
     syncing = false;
   }
   function wheelPan(u) {
@@ -163,12 +164,13 @@
   }
   function buildChart(rec) {
     const c = rec.chart, box = rec.box;
-    const psd = c.group === "psd";
+    // PSD and FRF plots: frequency on x, log scales on both axes.
+    const psd = c.group === "psd" || c.group === "frf";
     // A log axis has no place for zero: a PSD value ≤ 0 is left out.
     const data = [c.x].concat(c.y.map((ys) => ys.map((v) => (psd && !(v > 0) ? null : v * c.scale))));
     const series = [{ label: psd ? "f (Hz)" : "t (s)", value: (u, v) => (v == null ? "–" : v.toFixed(psd ? 2 : 4)) }];
     c.series.forEach((s) => series.push({
-      label: `${s.model}`, stroke: COLORS[s.model] || "#333", width: 1.25,
+      label: c.group === "frf" ? s.column : `${s.model}`, stroke: COLORS[s.model] || "#333", width: 1.25,
       dash: s.model === "nonlinear" && c.series.length > 1 ? [6, 3] : undefined,
       value: (u, v) => fmt(v), points: { show: false },
     }));
@@ -215,6 +217,12 @@
   el("h2", { text: "Power spectral densities (Welch, Hann, 50 % overlap; log scales)" }, app);
   const psdBox = el("div", { class: "grid3" }, app);
   for (const c of D.charts.filter((c) => c.group === "psd")) makeChart(c, psdBox);
+  const frfs = D.charts.filter((c) => c.group === "frf");
+  if (frfs.length) {
+    el("h2", { text: "Transmissibility per metre of road height (7-DOF exact; 29-body linearised about static equilibrium; log scales)" }, app);
+    const frfBox = el("div", { class: "grid3" }, app);
+    for (const c of frfs) makeChart(c, frfBox);
+  }
 
   // Charts redraw their time marker when visible only (a full redraw of every
   // chart per animation frame would cost more than the frame).
@@ -304,6 +312,58 @@
       return { g, objs, tyres };
     }
     const main = rig(false), ghost = rig(true);
+    // The run's own rig: one group per body, moved by the body's pose (poses.csv).
+    const PZ = M.poses;
+    const hasPoses = !!(PZ && sc.bodies.every((b) => !b.o0 || PZ[`body_${b.name}_x`]));
+    const poseRig = { g: { ground: new THREE.Group() }, tyres: {}, q0: {} };
+    scene.add(poseRig.g.ground);
+    if (hasPoses) {
+      for (const b of sc.bodies) {
+        const grp = new THREE.Group();
+        scene.add(grp);
+        poseRig.g[b.name] = grp;
+        poseRig.q0[b.name] = new THREE.Quaternion().setFromEuler(new THREE.Euler(b.r0[0], b.r0[1], b.r0[2], "XYZ"));
+        if (b.name.includes("wheel")) continue;
+        const big = b.name === "car_body";
+        const geo = new THREE.BoxGeometry(...b.size);
+        const m = new THREE.Mesh(geo, new THREE.MeshLambertMaterial({ color: big ? 0xc8ccd2 : 0x8a6d3b, transparent: true, opacity: big ? 0.12 : 0.85, depthWrite: !big }));
+        if (big) m.add(new THREE.LineSegments(new THREE.EdgesGeometry(geo), new THREE.LineBasicMaterial({ color: 0x6a7686 })));
+        m.position.set(...b.com_local);
+        grp.add(m);
+      }
+      for (const t of sc.tyres) {
+        const m = new THREE.Mesh(new THREE.CylinderGeometry(t.radius, t.radius, 0.28, 24), new THREE.MeshLambertMaterial({ color: 0x222222 }));
+        m.position.set(...t.local);
+        (poseRig.g[t.body] || poseRig.g.ground).add(m);
+        poseRig.tyres[t.name] = m;
+      }
+      // The run's rig replaces the carrier rig (kept for the modes).
+      main.tyresRun = poseRig.tyres;
+    }
+    const qa = new THREE.Quaternion(), qb = new THREE.Quaternion(), eu = new THREE.Euler();
+    const axis = new THREE.Vector3();
+    function posePoses(f, k) {
+      const fr = Math.max(0, Math.min(f, (M.pose_t || []).length - 1));
+      for (const b of sc.bodies) {
+        const g = poseRig.g[b.name];
+        const v = (c) => PZ[`body_${b.name}_${c}`][fr];
+        g.position.set(b.o0[0] + k * (v("x") - b.o0[0]), b.o0[1] + k * (v("y") - b.o0[1]), b.o0[2] + k * (v("z") - b.o0[2]));
+        // Rotation from rest exaggerated k times: R = (R R0ᵀ)^k R0 (axis-angle of
+        // the relative rotation, angle × k).
+        eu.set(v("rx"), v("ry"), v("rz"), "XYZ");
+        qa.setFromEuler(eu);
+        const q0 = poseRig.q0[b.name];
+        qb.copy(q0).invert().premultiply(qa); // qa · q0⁻¹
+        if (qb.w < 0) qb.set(-qb.x, -qb.y, -qb.z, -qb.w);
+        const s = Math.hypot(qb.x, qb.y, qb.z);
+        if (s > 1e-12) {
+          const ang = 2 * Math.atan2(s, qb.w);
+          axis.set(qb.x / s, qb.y / s, qb.z / s);
+          qb.setFromAxisAngle(axis, ang * k);
+        } else qb.identity();
+        g.quaternion.copy(qb.multiply(q0));
+      }
+    }
     // Force elements: lines whose ends follow their carriers.
     const lineMats = {
       air_spring: new THREE.LineBasicMaterial({ color: 0x0a9d32 }),
@@ -315,8 +375,13 @@
     for (const j of sc.joints || []) {
       const m = new THREE.Mesh(new THREE.SphereGeometry(0.035, 8, 6), jointMat);
       const pv = pivots[j.carrier];
-      m.position.set(j.p[0] - pv[0], j.p[1] - pv[1], j.p[2] - pv[2]);
-      main.g[j.carrier].add(m);
+      if (hasPoses) {
+        m.position.set(...j.local);
+        (poseRig.g[j.body] || poseRig.g.ground).add(m);
+      } else {
+        m.position.set(j.p[0] - pv[0], j.p[1] - pv[1], j.p[2] - pv[2]);
+        main.g[j.carrier].add(m);
+      }
     }
     const elems = sc.elements.map((e) => {
       const geo = new THREE.BufferGeometry();
@@ -343,7 +408,10 @@
     const probe = new THREE.Mesh(new THREE.SphereGeometry(0.07, 12, 8),
       new THREE.MeshBasicMaterial({ color: 0xff00ff, depthTest: false, transparent: true, opacity: 1 }));
     probe.renderOrder = 999;
-    main.g.body.add(probe);
+    // On the driver seat's body-frame origin (its pose in poses.csv), else the sprung CoG.
+    const probeBody = hasPoses && poseRig.g.driver_seat ? "driver_seat" : null;
+    if (probeBody) poseRig.g[probeBody].add(probe);
+    else main.g.body.add(probe);
     const tmp = new THREE.Vector3();
     function pose(r, q, k) {
       // q: {phi, theta, z, z1, z2, z3, phi3} (rad, m); k: displacement scale.
@@ -354,6 +422,11 @@
       r.g.fr.position.set(P.fr[0], P.fr[1], P.fr[2] + k * q.z2);
       r.g.rear.position.set(P.rear[0], P.rear[1], P.rear[2] + k * q.z3);
       r.g.rear.rotation.set(k * q.phi3, 0, 0, "XYZ");
+    }
+    function worldOfBody(body, local) {
+      const g = poseRig.g[body] || poseRig.g.ground;
+      g.updateMatrixWorld(true);
+      return tmp.set(local[0], local[1], local[2]).applyMatrix4(g.matrixWorld).clone();
     }
     function worldOf(r, carrier, p) {
       const pv = pivots[carrier];
@@ -371,6 +444,9 @@
     function render() {
       const k = Number(scaleSel.value);
       let tNow;
+      const usePoses = hasPoses && !modeAnim;
+      for (const k2 in main.g) main.g[k2].visible = !usePoses;
+      for (const k2 in poseRig.g) poseRig.g[k2].visible = usePoses;
       if (modeAnim) {
         const ph = ((performance.now() - modeAnim.start) / 1500) * 2 * Math.PI;
         pose(main, modeAnim.q(modeAnim.non, ph), 1);
@@ -379,18 +455,21 @@
       } else {
         pose(main, qAt("nonlinear", frame), k);
         pose(ghost, qAt("linear", frame), k);
+        if (usePoses) posePoses(frame, k);
         tNow = M.t[frame] || 0;
         for (const t of sc.tyres) {
           const c = (M.nonlinear || {})[`tyre_${t.name}_contact`];
           const off = c && c[frame] < 0.5;
-          main.tyres[t.name].material.color.setHex(off ? 0xff2020 : 0x222222);
+          const tyre = (usePoses ? poseRig.tyres : main.tyres)[t.name];
+          if (tyre) tyre.material.color.setHex(off ? 0xff2020 : 0x222222);
         }
       }
       road.position.set(-v * tNow, 0, 0);
       road.visible = !modeAnim;
       for (const r of [ghost]) for (const k2 in r.g) r.g[k2].visible = ghostBox.checked;
       for (const { e, line } of elems) {
-        const a = worldOf(main, e.a.carrier, e.a.p), b = worldOf(main, e.b.carrier, e.b.p);
+        const a = usePoses ? worldOfBody(e.a.body, e.a.local) : worldOf(main, e.a.carrier, e.a.p);
+        const b = usePoses ? worldOfBody(e.b.body, e.b.local) : worldOf(main, e.b.carrier, e.b.p);
         const pos = line.geometry.attributes.position;
         pos.setXYZ(0, a.x, a.y, a.z);
         pos.setXYZ(1, b.x, b.y, b.z);
@@ -402,7 +481,13 @@
     ghostBox.addEventListener("change", render);
     scaleSel.addEventListener("change", render);
     Object.assign(three, {
-      ok: true, render, camera, scene,
+      ok: true, render, camera, scene, probeBody, hasPoses,
+      // The camera's matrices (column-major, as three.js stores them), for a
+      // projection done outside the page.
+      cameraMatrices: () => {
+        camera.updateMatrixWorld(true);
+        return { view: Array.from(camera.matrixWorldInverse.elements), proj: Array.from(camera.projectionMatrix.elements), width: canvas.width, height: canvas.height };
+      },
       worldOf: (model, carrier, p) => worldOf(model === "linear" ? ghost : main, carrier, p),
       // World point (m) to canvas pixels (the drawing buffer's, origin top left).
       toCanvas: (w) => {

@@ -153,7 +153,38 @@ pub fn envelope_indices(t: &[f64], series: &[&[f64]], columns: usize) -> Vec<usi
     (0..n).filter(|&i| keep[i]).collect()
 }
 
-/// A plot: series are (file, model, column) of the run.
+/// One CSV file of a run as [`PageRecorder`] sees it: its name, which model
+/// wrote it and its value columns (the header after `t`, in file order).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PageFile {
+    /// File name in the run directory (`nonlinear.csv`).
+    pub file: String,
+    /// `linear` or `nonlinear`.
+    pub model: String,
+    /// Its value columns, in file order (a row pushed holds these).
+    pub names: Vec<String>,
+}
+
+impl PageFile {
+    /// A file of `model` with columns `names`.
+    pub fn new(file: &str, model: &str, names: &[String]) -> Self {
+        Self {
+            file: file.into(),
+            model: model.into(),
+            names: names.to_vec(),
+        }
+    }
+
+    fn has(&self, c: &str) -> bool {
+        self.names.iter().any(|n| n == c)
+    }
+
+    fn col(&self, c: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == c)
+    }
+}
+
+/// A plot: series are (file, column) of the run.
 struct ChartSpec {
     id: String,
     group: &'static str,
@@ -182,17 +213,16 @@ fn unit_of(name: &str) -> (&'static str, f64, &'static str) {
 }
 
 /// One series of a plot: where its values come from.
-#[derive(serde::Serialize)]
-struct SeriesRef<'a> {
-    file: &'a str,
-    model: &'a str,
+#[derive(Debug, Clone, serde::Serialize)]
+struct SeriesRef {
+    file: String,
+    model: String,
     column: String,
 }
 
-/// One plot as the page reads it (serialised straight to JSON text: building a
-/// `serde_json::Value` of ~10⁵ numbers first would double the page's cost).
-#[derive(serde::Serialize)]
-struct ChartData<'a> {
+/// One plot as the page reads it.
+#[derive(Debug, Clone, serde::Serialize)]
+struct ChartData {
     id: String,
     group: &'static str,
     title: String,
@@ -202,67 +232,20 @@ struct ChartData<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     shared_y: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    file: Option<&'a str>,
-    series: Vec<SeriesRef<'a>>,
+    file: Option<String>,
+    series: Vec<SeriesRef>,
     #[serde(skip_serializing_if = "Option::is_none")]
     idx: Option<Vec<usize>>,
     x: Vec<f64>,
     y: Vec<Vec<f64>>,
 }
 
-fn chart_json<'a>(spec: &ChartSpec, files: &[RunFile<'a>]) -> ChartData<'a> {
-    let cols: Vec<&[f64]> = spec
-        .series
-        .iter()
-        .map(|(f, c)| files[*f].column(c).unwrap_or(&[]))
-        .collect();
-    // Series of one chart come from files of one time grid (the study's output times).
-    let t = &files[spec.series[0].0].history.t;
-    let idx = envelope_indices(t, &cols, COLUMNS);
-    let x: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
-    let y: Vec<Vec<f64>> = cols
-        .iter()
-        .map(|v| {
-            idx.iter()
-                .map(|&i| v.get(i).copied().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
-    let series = spec
-        .series
-        .iter()
-        .map(|(f, c)| SeriesRef {
-            file: files[*f].file,
-            model: files[*f].model,
-            column: c.clone(),
-        })
-        .collect();
-    ChartData {
-        id: spec.id.clone(),
-        group: spec.group,
-        title: spec.title.clone(),
-        unit: spec.unit.clone(),
-        scale: spec.scale,
-        display_unit: spec.display_unit.clone(),
-        shared_y: spec.shared_y.clone(),
-        file: Some(files[spec.series[0].0].file),
-        series,
-        idx: Some(idx),
-        x,
-        y,
-    }
-}
-
 /// Every chart of a run: the paper's figures 6–9 (linear and nonlinear side by
 /// side, shared scales, and overlaid), then every channel of every file, both
-/// models overlaid where both have it.
-fn chart_specs(files: &[RunFile<'_>]) -> Vec<ChartSpec> {
+/// models overlaid where both have it (pose columns are the 3D view's, not plotted).
+fn chart_specs(files: &[PageFile]) -> Vec<ChartSpec> {
     let mut out = Vec::new();
-    let find = |model: &str, col: &str| {
-        files
-            .iter()
-            .position(|f| f.model == model && f.column(col).is_some())
-    };
+    let find = |model: &str, col: &str| files.iter().position(|f| f.model == model && f.has(col));
     for (c, n, title) in crate::cmd::study::FIGURES {
         let (unit, scale, du) = unit_of(c);
         for model in ["linear", "nonlinear"] {
@@ -283,8 +266,8 @@ fn chart_specs(files: &[RunFile<'_>]) -> Vec<ChartSpec> {
     // Every channel once, in file order; the other model's same channel beside it.
     let mut seen = std::collections::BTreeSet::new();
     for f in files {
-        for c in f.names {
-            if !seen.insert(c.clone()) {
+        for c in &f.names {
+            if is_pose(c) || !seen.insert(c.clone()) {
                 continue;
             }
             let mut series = Vec::new();
@@ -309,71 +292,519 @@ fn chart_specs(files: &[RunFile<'_>]) -> Vec<ChartSpec> {
     out
 }
 
+/// A body pose column (`body_<b>_x` … `_rz`, see `trolleybus::channels`).
+pub fn is_pose(c: &str) -> bool {
+    c.starts_with("body_")
+        && trolleybus::channels::POSE_COMPONENTS
+            .iter()
+            .any(|k| c.ends_with(&format!("_{k}")))
+        && !c.ends_with("_az")
+}
+
 /// Highest frequency of the PSD plots (Hz): the vehicle's modes of interest lie
 /// below 20 Hz, the rods' above 100 Hz.
 pub const PSD_MAX_HZ: f64 = 50.0;
 
-/// Welch PSD plots (`group: "psd"`, x in Hz, log scales) of every channel but the
-/// contact flags, both models overlaid: `ride::welch`, Hann window, segments of
-/// the largest power of two with at least four in the record (as `tbus psd`),
-/// 50 % overlap, up to [`PSD_MAX_HZ`]. Derived data: not in any CSV (`tbus psd`
-/// writes them).
-fn psd_charts<'a>(files: &[RunFile<'a>]) -> Vec<ChartData<'a>> {
-    let mut out = Vec::new();
-    let mut seen = std::collections::BTreeSet::new();
-    for f in files {
-        for c in f.names {
-            if c.ends_with("_contact") || !seen.insert(c.clone()) {
-                continue;
+/// The Welch segment of the PSD plots for a record of `n` samples: the largest
+/// power of two with at least four segments (as `tbus psd`), `None` if the record
+/// is too short.
+fn psd_segment(n: usize) -> Option<usize> {
+    let mut seg = 2;
+    while seg * 2 * 4 <= n {
+        seg *= 2;
+    }
+    (seg <= n).then_some(seg)
+}
+
+/// A chart and, per series of it that a file holds, (series slot, column in the file's rows).
+type ChartSlots = (usize, Vec<(usize, usize)>);
+
+/// A sample kept for a plot: row index, time and the chart's series values.
+#[derive(Debug, Clone)]
+struct Kept {
+    row: usize,
+    t: f64,
+    v: Vec<f64>,
+}
+
+/// A row waiting for the other files of its chart.
+#[derive(Debug, Clone)]
+struct Pending {
+    t: f64,
+    v: Vec<f64>,
+    filled: usize,
+}
+
+/// One time plot being recorded: the min/max envelope per display column.
+struct ChartAcc {
+    spec: ChartSpec,
+    /// Distinct files of its series.
+    n_files: usize,
+    /// Rows not yet complete (all files of the chart pushed), from row `base`.
+    pending: std::collections::VecDeque<Pending>,
+    base: usize,
+    /// Per series, its minimum and maximum in the current column.
+    cand: Vec<(Kept, Kept)>,
+    column: Option<usize>,
+    /// Rows kept whatever the envelope (the first, the last).
+    forced: Vec<Kept>,
+    last: Option<Kept>,
+    idx: Vec<usize>,
+    x: Vec<f64>,
+    y: Vec<Vec<f64>>,
+}
+
+/// The envelope's column of time `t`, as [`envelope_indices`] computes it.
+#[derive(Debug, Clone, Copy)]
+struct Columns {
+    t0: f64,
+    width: f64,
+    keep_all: bool,
+}
+
+impl Columns {
+    fn new(t0: f64, t_end: f64, n_rows: usize) -> Self {
+        Self {
+            t0,
+            width: (t_end - t0) / COLUMNS as f64,
+            keep_all: n_rows <= 2 * COLUMNS,
+        }
+    }
+
+    fn of(&self, x: f64) -> usize {
+        if self.width > 0.0 {
+            (((x - self.t0) / self.width) as usize).min(COLUMNS - 1)
+        } else {
+            0
+        }
+    }
+}
+
+impl ChartAcc {
+    fn new(spec: ChartSpec) -> Self {
+        let mut fs: Vec<usize> = spec.series.iter().map(|s| s.0).collect();
+        fs.sort_unstable();
+        fs.dedup();
+        let ns = spec.series.len();
+        Self {
+            spec,
+            n_files: fs.len(),
+            pending: Default::default(),
+            base: 0,
+            cand: Vec::new(),
+            column: None,
+            forced: Vec::new(),
+            last: None,
+            idx: Vec::new(),
+            x: Vec::new(),
+            y: vec![Vec::new(); ns],
+        }
+    }
+
+    /// Values `vals` (slot, value) of row `row` from one file.
+    fn fill(
+        &mut self,
+        row: usize,
+        t: f64,
+        vals: impl Iterator<Item = (usize, f64)>,
+        cols: &Columns,
+    ) {
+        let ns = self.spec.series.len();
+        while self.base + self.pending.len() <= row {
+            self.pending.push_back(Pending {
+                t,
+                v: vec![f64::NAN; ns],
+                filled: 0,
+            });
+        }
+        if row < self.base {
+            return;
+        }
+        let p = &mut self.pending[row - self.base];
+        for (s, v) in vals {
+            p.v[s] = v;
+        }
+        p.filled += 1;
+        while self
+            .pending
+            .front()
+            .is_some_and(|p| p.filled >= self.n_files)
+        {
+            let p = self.pending.pop_front().expect("front exists");
+            let r = self.base;
+            self.base += 1;
+            self.take(
+                Kept {
+                    row: r,
+                    t: p.t,
+                    v: p.v,
+                },
+                cols,
+            );
+        }
+    }
+
+    fn emit(&mut self, k: &Kept) {
+        self.idx.push(k.row);
+        self.x.push(k.t);
+        for (y, v) in self.y.iter_mut().zip(&k.v) {
+            y.push(*v);
+        }
+    }
+
+    fn flush(&mut self) {
+        let mut rows: Vec<Kept> = self
+            .cand
+            .drain(..)
+            .flat_map(|(a, b)| [a, b])
+            .chain(self.forced.drain(..))
+            .collect();
+        rows.sort_by_key(|k| k.row);
+        rows.dedup_by_key(|k| k.row);
+        for k in &rows {
+            self.emit(k);
+        }
+    }
+
+    /// A complete row.
+    fn take(&mut self, k: Kept, cols: &Columns) {
+        if cols.keep_all {
+            self.emit(&k);
+            return;
+        }
+        let c = cols.of(k.t);
+        if self.column != Some(c) {
+            self.flush();
+            self.column = Some(c);
+            self.cand = (0..k.v.len()).map(|_| (k.clone(), k.clone())).collect();
+        } else {
+            for s in 0..k.v.len() {
+                // NaN never wins a comparison; it is kept by its own column's first sample.
+                if k.v[s] < self.cand[s].0.v[s] {
+                    self.cand[s].0 = k.clone();
+                }
+                if k.v[s] > self.cand[s].1.v[s] {
+                    self.cand[s].1 = k.clone();
+                }
             }
+        }
+        if k.row == 0 {
+            self.forced.push(k.clone());
+        }
+        self.last = Some(k);
+    }
+
+    fn finish(mut self, files: &[PageFile], cols: &Columns) -> ChartData {
+        // Rows some file never pushed: NaN for its series.
+        while let Some(p) = self.pending.pop_front() {
+            let r = self.base;
+            self.base += 1;
+            self.take(
+                Kept {
+                    row: r,
+                    t: p.t,
+                    v: p.v,
+                },
+                cols,
+            );
+        }
+        if !cols.keep_all {
+            if let Some(l) = self.last.take() {
+                self.forced.push(l);
+            }
+            self.flush();
+        }
+        let s = self.spec;
+        ChartData {
+            id: s.id,
+            group: s.group,
+            title: s.title,
+            unit: s.unit,
+            scale: s.scale,
+            display_unit: s.display_unit,
+            shared_y: s.shared_y,
+            file: s.series.first().map(|(f, _)| files[*f].file.clone()),
+            series: s
+                .series
+                .iter()
+                .map(|(f, c)| SeriesRef {
+                    file: files[*f].file.clone(),
+                    model: files[*f].model.clone(),
+                    column: c.clone(),
+                })
+                .collect(),
+            idx: Some(self.idx),
+            x: self.x,
+            y: self.y,
+        }
+    }
+}
+
+/// One PSD plot being recorded: a streaming Welch per model.
+struct PsdAcc {
+    column: String,
+    series: Vec<(usize, ride::WelchStream)>,
+}
+
+/// The data of one page, as [`PageRecorder::finish`] leaves them: bounded by
+/// the number of plots times [`COLUMNS`], the PSD bins and [`MAX_FRAMES`]
+/// frames, whatever the run's length.
+#[derive(Debug, Clone, Default)]
+pub struct PageData {
+    charts: Vec<ChartData>,
+    motion: Value,
+}
+
+/// The page's data gathered row by row: [`Self::push`] each file's rows in
+/// lockstep (row k of every file, then row k + 1; files of one time grid), then
+/// [`Self::finish`]. Memory is bounded whatever the number of rows: per plot
+/// and series the current column's minimum and maximum and the kept samples
+/// (≤ 2 per column and series), one Welch segment per PSD series
+/// ([`ride::WelchStream`]), and the 3D view's frames (≤ [`MAX_FRAMES`]).
+/// Pushed out of lockstep, rows wait for the other files of their plot (memory
+/// then grows with the lag). Every value kept is a pushed value, unchanged.
+pub struct PageRecorder {
+    files: Vec<PageFile>,
+    cols: Columns,
+    rows: Vec<usize>,
+    charts: Vec<ChartAcc>,
+    /// Per file: (chart, [(series slot, column)]).
+    by_file: Vec<Vec<ChartSlots>>,
+    psd: Vec<PsdAcc>,
+    /// Per file: (psd, series, column).
+    psd_by_file: Vec<Vec<(usize, usize, usize)>>,
+    frame_step: usize,
+    frame_t: Vec<f64>,
+    frame_idx: Vec<usize>,
+    /// Per file: (model, name, column) of the 3D view's channels.
+    motion_by_file: Vec<Vec<(usize, String, usize)>>,
+    motion: [std::collections::BTreeMap<String, Vec<f64>>; 2],
+    pose_names: Vec<String>,
+    pose_t: Vec<f64>,
+    poses: Vec<Vec<f64>>,
+}
+
+impl std::fmt::Debug for PageRecorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PageRecorder")
+            .field("files", &self.files)
+            .field("rows", &self.rows)
+            .field("frame_step", &self.frame_step)
+            .finish()
+    }
+}
+
+/// Row step between the 3D view's frames for `n_rows` rows from `t0` to `t_end`
+/// (s): at most [`FRAME_RATE`] frames per second and [`MAX_FRAMES`] in all.
+pub fn frame_step(t0: f64, t_end: f64, n_rows: usize) -> usize {
+    if n_rows < 2 {
+        return 1;
+    }
+    let dt = (t_end - t0) / (n_rows - 1) as f64;
+    let per_rate = if dt > 0.0 {
+        ((1.0 / FRAME_RATE) / dt).floor().max(1.0) as usize
+    } else {
+        1
+    };
+    per_rate.max(n_rows.div_ceil(MAX_FRAMES))
+}
+
+impl PageRecorder {
+    /// A recorder for `files` (rows of one time grid: `n_rows` rows from `t0` to
+    /// `t_end`, the last row's time, s).
+    pub fn new(files: Vec<PageFile>, t0: f64, t_end: f64, n_rows: usize) -> Self {
+        let cols = Columns::new(t0, t_end, n_rows);
+        let specs = chart_specs(&files);
+        let mut by_file: Vec<Vec<ChartSlots>> = vec![Vec::new(); files.len()];
+        for (ci, s) in specs.iter().enumerate() {
+            for (slot, (f, c)) in s.series.iter().enumerate() {
+                let Some(col) = files[*f].col(c) else {
+                    continue;
+                };
+                match by_file[*f].iter_mut().find(|(k, _)| *k == ci) {
+                    Some((_, v)) => v.push((slot, col)),
+                    None => by_file[*f].push((ci, vec![(slot, col)])),
+                }
+            }
+        }
+        let charts: Vec<ChartAcc> = specs.into_iter().map(ChartAcc::new).collect();
+        // PSDs: every channel but the contact flags and poses, per model the first
+        // file that has it.
+        let fs = if n_rows >= 2 && t_end > t0 {
+            (n_rows - 1) as f64 / (t_end - t0)
+        } else {
+            0.0
+        };
+        let mut psd = Vec::new();
+        let mut psd_by_file = vec![Vec::new(); files.len()];
+        if let Some(seg) = psd_segment(n_rows) {
+            let mut seen = std::collections::BTreeSet::new();
+            for f in &files {
+                for c in &f.names {
+                    if c.ends_with("_contact") || is_pose(c) || !seen.insert(c.clone()) {
+                        continue;
+                    }
+                    let mut series = Vec::new();
+                    for model in ["linear", "nonlinear"] {
+                        let Some(g) = files.iter().position(|g| g.model == model && g.has(c))
+                        else {
+                            continue;
+                        };
+                        let Ok(w) = ride::WelchStream::new(fs, &ride::WelchOptions::new(seg))
+                        else {
+                            continue;
+                        };
+                        psd_by_file[g].push((
+                            psd.len(),
+                            series.len(),
+                            files[g].col(c).unwrap_or(0),
+                        ));
+                        series.push((g, w));
+                    }
+                    if !series.is_empty() {
+                        psd.push(PsdAcc {
+                            column: c.clone(),
+                            series,
+                        });
+                    }
+                }
+            }
+        }
+        let mut motion_by_file = vec![Vec::new(); files.len()];
+        for (mi, model) in ["linear", "nonlinear"].iter().enumerate() {
+            let mut have = std::collections::BTreeSet::new();
+            for (fi, f) in files.iter().enumerate().filter(|(_, f)| f.model == *model) {
+                for (ci, name) in f.names.iter().enumerate() {
+                    let wanted = crate::history::STUDY_COLUMNS.contains(&name.as_str())
+                        || (name.starts_with("tyre_") && name.ends_with("_contact"));
+                    if wanted && have.insert(name.clone()) {
+                        motion_by_file[fi].push((mi, name.clone(), ci));
+                    }
+                }
+            }
+        }
+        Self {
+            rows: vec![0; files.len()],
+            cols,
+            charts,
+            by_file,
+            psd,
+            psd_by_file,
+            frame_step: frame_step(t0, t_end, n_rows),
+            frame_t: Vec::new(),
+            frame_idx: Vec::new(),
+            motion_by_file,
+            motion: Default::default(),
+            pose_names: Vec::new(),
+            pose_t: Vec::new(),
+            poses: Vec::new(),
+            files,
+        }
+    }
+
+    /// Row step between the 3D view's frames: rows 0, step, 2·step, … are frames.
+    pub fn frame_step(&self) -> usize {
+        self.frame_step
+    }
+
+    /// Whether row `row` is a frame of the 3D view (the rows whose poses
+    /// [`Self::push_poses`] wants, and that `poses.csv` holds).
+    pub fn is_frame(&self, row: usize) -> bool {
+        row.is_multiple_of(self.frame_step)
+    }
+
+    /// The next row of file `file` (index into the files of [`Self::new`]): its
+    /// time (s) and the values of its columns, in file order.
+    pub fn push(&mut self, file: usize, t: f64, row: &[f64]) {
+        let Some(k) = self.rows.get(file).copied() else {
+            return;
+        };
+        self.rows[file] += 1;
+        let cols = self.cols;
+        for (ci, slots) in &self.by_file[file] {
+            self.charts[*ci].fill(
+                k,
+                t,
+                slots
+                    .iter()
+                    .map(|&(s, c)| (s, row.get(c).copied().unwrap_or(f64::NAN))),
+                &cols,
+            );
+        }
+        for &(p, s, c) in &self.psd_by_file[file] {
+            self.psd[p].series[s]
+                .1
+                .push(row.get(c).copied().unwrap_or(f64::NAN));
+        }
+        if self.is_frame(k) {
+            if file == 0 {
+                self.frame_t.push(t);
+                self.frame_idx.push(k);
+            }
+            for (m, name, c) in &self.motion_by_file[file] {
+                self.motion[*m]
+                    .entry(name.clone())
+                    .or_default()
+                    .push(row.get(*c).copied().unwrap_or(f64::NAN));
+            }
+        }
+    }
+
+    /// The body pose columns (`trolleybus::channels::pose_channels`) of the
+    /// rows [`Self::push_poses`] will give.
+    pub fn set_pose_names(&mut self, names: &[String]) {
+        self.pose_names = names.to_vec();
+        self.poses = vec![Vec::new(); names.len()];
+    }
+
+    /// The body poses at the next frame (time t, s; values in the order of
+    /// [`Self::set_pose_names`]), one call per frame ([`Self::is_frame`]).
+    pub fn push_poses(&mut self, t: f64, row: &[f64]) {
+        if self.pose_t.len() >= MAX_FRAMES {
+            return;
+        }
+        self.pose_t.push(t);
+        for (p, v) in self.poses.iter_mut().zip(row) {
+            p.push(*v);
+        }
+    }
+
+    /// The page's data.
+    pub fn finish(self) -> PageData {
+        let files = self.files;
+        let cols = self.cols;
+        let mut charts: Vec<ChartData> = self
+            .charts
+            .into_iter()
+            .map(|c| c.finish(&files, &cols))
+            .collect();
+        for p in self.psd {
             let mut series = Vec::new();
             let mut x: Option<Vec<f64>> = None;
             let mut ys = Vec::new();
-            for model in ["linear", "nonlinear"] {
-                let Some(g) = files
-                    .iter()
-                    .find(|g| g.model == model && g.column(c).is_some())
-                else {
-                    continue;
-                };
-                let h = g.history;
-                let Ok(fs) = ride::rate_from_times(&h.t) else {
-                    continue;
-                };
-                let mut seg = 2;
-                while seg * 2 * 4 <= h.len() {
-                    seg *= 2;
-                }
-                if seg > h.len() {
-                    continue;
-                }
-                let Ok(p) = ride::welch(
-                    h.column(c).unwrap_or(&[]),
-                    fs,
-                    &ride::WelchOptions::new(seg),
-                ) else {
-                    continue;
-                };
+            for (g, w) in p.series {
+                let Ok(psd) = w.finish() else { continue };
                 // f = 0 has no place on a log axis.
-                let keep: Vec<usize> = (1..p.frequency.len())
-                    .filter(|&k| p.frequency[k] <= PSD_MAX_HZ)
+                let keep: Vec<usize> = (1..psd.frequency.len())
+                    .filter(|&k| psd.frequency[k] <= PSD_MAX_HZ)
                     .collect();
                 if x.is_none() {
-                    x = Some(keep.iter().map(|&k| p.frequency[k]).collect());
+                    x = Some(keep.iter().map(|&k| psd.frequency[k]).collect());
                 }
-                ys.push(keep.iter().map(|&k| p.density[k]).collect::<Vec<f64>>());
+                ys.push(keep.iter().map(|&k| psd.density[k]).collect::<Vec<f64>>());
                 series.push(SeriesRef {
-                    file: g.file,
-                    model,
-                    column: c.clone(),
+                    file: files[g].file.clone(),
+                    model: files[g].model.clone(),
+                    column: p.column.clone(),
                 });
             }
             let Some(x) = x else { continue };
             if ys.iter().any(|y| y.len() != x.len()) {
                 continue;
             }
+            let c = &p.column;
             let (unit, scale, du) = unit_of(c);
-            out.push(ChartData {
+            charts.push(ChartData {
                 id: format!("psd_{c}"),
                 group: "psd",
                 title: format!("PSD of {c}"),
@@ -388,8 +819,68 @@ fn psd_charts<'a>(files: &[RunFile<'a>]) -> Vec<ChartData<'a>> {
                 y: ys,
             });
         }
+        let mut m = serde_json::Map::new();
+        m.insert("t".into(), json!(self.frame_t));
+        m.insert("idx".into(), json!(self.frame_idx));
+        for (mi, model) in ["linear", "nonlinear"].iter().enumerate() {
+            m.insert((*model).into(), json!(self.motion[mi]));
+        }
+        if !self.pose_names.is_empty() {
+            let poses: serde_json::Map<String, Value> = self
+                .pose_names
+                .iter()
+                .zip(self.poses)
+                .map(|(n, v)| (n.clone(), json!(v)))
+                .collect();
+            m.insert("pose_t".into(), json!(self.pose_t));
+            m.insert("poses".into(), Value::Object(poses));
+        }
+        PageData {
+            charts,
+            motion: Value::Object(m),
+        }
     }
-    out
+}
+
+/// Adds FRF plots (`group: "frf"`, log axes) to a page's data: one per output,
+/// the series `(label, model, f (Hz), |H|)`.
+pub fn add_frf_chart(
+    data: &mut PageData,
+    id: &str,
+    title: &str,
+    unit: &str,
+    series: Vec<(String, String, Vec<f64>, Vec<f64>)>,
+) {
+    let Some(x) = series.first().map(|s| s.2.clone()) else {
+        return;
+    };
+    if series
+        .iter()
+        .any(|s| s.2.len() != x.len() || s.3.len() != x.len())
+    {
+        return;
+    }
+    data.charts.push(ChartData {
+        id: id.into(),
+        group: "frf",
+        title: title.into(),
+        unit: unit.into(),
+        scale: 1.0,
+        display_unit: unit.into(),
+        shared_y: None,
+        file: None,
+        series: series
+            .iter()
+            .map(|s| SeriesRef {
+                file: String::new(),
+                model: s.1.clone(),
+                column: s.0.clone(),
+            })
+            .collect(),
+        idx: None,
+        x,
+        y: series.into_iter().map(|s| s.3).collect(),
+    });
 }
 
 /// Data for the 3D view and the mode animation, computed from the models.
@@ -399,6 +890,155 @@ pub struct Extras {
     pub scene: Option<Value>,
     /// Modes with shapes and the match.
     pub modes: Option<Value>,
+    /// Transmissibility plots ([`frf_plots`]).
+    pub frf: Option<Vec<FrfPlot>>,
+}
+
+/// One FRF plot of the page: |H| of both models per metre of road height.
+#[derive(Debug, Clone)]
+pub struct FrfPlot {
+    /// Plot id (`frf_z`).
+    pub id: String,
+    /// Title.
+    pub title: String,
+    /// Unit of |H| (`m/m`, `rad/m`, `(m/s²)/m`).
+    pub unit: String,
+    /// Frequencies (Hz).
+    pub f: Vec<f64>,
+    /// Per series: label, model (`linear`, `nonlinear`) and |H| on `f`.
+    pub series: Vec<(String, String, Vec<f64>)>,
+}
+
+fn add_frfs(data: &mut PageData, plots: &[FrfPlot]) {
+    for p in plots {
+        add_frf_chart(
+            data,
+            &p.id,
+            &p.title,
+            &p.unit,
+            p.series
+                .iter()
+                .map(|(l, m, h)| (l.clone(), m.clone(), p.f.clone(), h.clone()))
+                .collect(),
+        );
+    }
+}
+
+/// Points of the FRF plots: log-spaced from 0.5 to 50 Hz.
+pub const FRF_POINTS: usize = 200;
+
+/// The page's FRF plots at `speed` (m/s): the transmissibility |H| per metre of
+/// road height of φ (anti-phase road), θ and z (in-phase road) and the seat's
+/// vertical acceleration (in-phase), for the 7-DOF model (`linear7`, exact) and
+/// the 29-body model linearised about static equilibrium (`trolleybus::frf`).
+/// The 29-body model has no φ, θ, z channel: its φ, θ, z transmissibilities are
+/// those of the car-body roll and pitch accelerations and of the sprung CoG's
+/// vertical acceleration divided by −ω² (exact for a linear model, whose
+/// acceleration is −ω² times its displacement at every frequency).
+///
+/// # Errors
+/// The linearisation and transmissibility errors of both models.
+pub fn frf_plots(
+    tb: &trolleybus::Trolleybus,
+    lin: &linear7::Model,
+    speed: f64,
+) -> Result<Vec<FrfPlot>> {
+    let f = trolleybus::frf::log_grid(0.5, 50.0, FRF_POINTS);
+    let nl = tb
+        .linearise()
+        .map_err(CliError::model("linearised 29-body model"))?;
+    let layout = tb.layout();
+    let seat = layout.points.iter().find(|p| p.name == "seat");
+    let mut out = Vec::new();
+    let plots: [(&str, &str, &str, usize, &str, bool); 4] = [
+        (
+            "phi",
+            "roll φ, anti-phase road",
+            "rad/m",
+            0,
+            "body_roll_acc",
+            true,
+        ),
+        (
+            "theta",
+            "pitch θ, in-phase road",
+            "rad/m",
+            1,
+            "body_pitch_acc",
+            false,
+        ),
+        (
+            "z",
+            "bounce z (sprung CoG), in-phase road",
+            "m/m",
+            2,
+            "body_az",
+            false,
+        ),
+        (
+            "seat_az",
+            "seat vertical acceleration, in-phase road",
+            "(m/s²)/m",
+            99,
+            "seat_az",
+            false,
+        ),
+    ];
+    for (id, title, unit, coord, channel, anti) in plots {
+        let (li, ni) = if anti {
+            (
+                linear7::RoadInput::AntiPhase,
+                trolleybus::frf::FrfInput::AntiPhase,
+            )
+        } else {
+            (
+                linear7::RoadInput::InPhase,
+                trolleybus::frf::FrfInput::InPhase,
+            )
+        };
+        let output = if coord < 7 {
+            linear7::Output::Coordinate(coord)
+        } else {
+            let Some(p) = seat else { continue };
+            linear7::Output::Point {
+                x: p.position[0] - lin.params.cog_x,
+                y: p.position[1] - lin.params.cog_y,
+            }
+        };
+        let mut hl = Vec::with_capacity(f.len());
+        for &fk in &f {
+            let v = lin
+                .transmissibility(output, li, speed, fk)
+                .map_err(CliError::model(format!("7-DOF transmissibility of {id}")))?;
+            let w2 = (std::f64::consts::TAU * fk).powi(2);
+            // A point output is its displacement: the acceleration is −ω² times it.
+            hl.push(if coord < 7 { v.norm() } else { v.norm() * w2 });
+        }
+        let h = nl
+            .transmissibility(&[channel], ni, speed, &f)
+            .map_err(CliError::model(format!(
+                "29-body transmissibility of {channel}"
+            )))?;
+        let hn: Vec<f64> = h.h[0]
+            .iter()
+            .zip(&f)
+            .map(|(v, fk)| {
+                let w2 = (std::f64::consts::TAU * fk).powi(2);
+                if coord < 7 { v.norm() / w2 } else { v.norm() }
+            })
+            .collect();
+        out.push(FrfPlot {
+            id: format!("frf_{id}"),
+            title: format!("|H| of {title}"),
+            unit: unit.into(),
+            f: f.clone(),
+            series: vec![
+                ("7-DOF".into(), "linear".into(), hl),
+                ("29-body (linearised)".into(), "nonlinear".into(), hn),
+            ],
+        });
+    }
+    Ok(out)
 }
 
 fn carrier_of(topology: &trolleybus::topology::Topology, body: &str) -> &'static str {
@@ -445,15 +1085,33 @@ pub fn scene(
     let com = sys.body_positions(&y0);
     let names = model.body_names();
     let topo = tb.topology();
+    // Body frames at equilibrium: every drawn point is fixed in a body by its
+    // body coordinates R0ᵀ (p − o0), which the page moves with the body's pose.
+    let frames0 = sys.body_frames(&y0).map_err(CliError::model("3D scene"))?;
+    let frame_of = |body: &str| names.iter().position(|n| *n == body).map(|b| frames0[b]);
+    let local = |body: &str, p: [f64; 3]| -> [f64; 3] {
+        match frame_of(body) {
+            Some(f) => std::array::from_fn(|j| {
+                (0..3)
+                    .map(|i| f.rotation[i][j] * (p[i] - f.origin[i]))
+                    .sum()
+            }),
+            None => p,
+        }
+    };
     let mut bodies = Vec::new();
     for (b, name) in names.iter().enumerate() {
         let Some(bs) = spec.bodies.iter().find(|s| s.name == *name) else {
             continue;
         };
         let i = [bs.inertia[0][0], bs.inertia[1][1], bs.inertia[2][2]];
+        let f = frames0[b];
         bodies.push(json!({
             "name": name,
             "carrier": carrier_of(topo, name),
+            "o0": f.origin,
+            "r0": trolleybus::channels::bryant_angles(&f.rotation),
+            "com_local": local(name, com[b]),
             "p": com[b],
             "size": box_edges(bs.mass, i),
             "mass": bs.mass,
@@ -484,8 +1142,8 @@ pub fn scene(
                 let kind = name.split('.').next().unwrap_or("element");
                 elements.push(json!({
                     "name": name, "kind": kind,
-                    "a": { "carrier": carrier(&a.body), "p": p[0] },
-                    "b": { "carrier": carrier(&b.body), "p": p[1] },
+                    "a": { "carrier": carrier(&a.body), "p": p[0], "body": a.body, "local": local(&a.body, p[0]) },
+                    "b": { "carrier": carrier(&b.body), "p": p[1], "body": b.body, "local": local(&b.body, p[1]) },
                 }));
             }
             mbs::ElementSpec::Tyre {
@@ -499,9 +1157,15 @@ pub fn scene(
                     .marker_position(&wheel.body, wheel.marker.as_deref(), &y0)
                     .map_err(CliError::model("3D scene"))?;
                 let short = name.strip_prefix("tyre.").unwrap_or(name);
+                // Drawn on the body the wheel spins on (a cylinder shows no spin).
+                let hub = topo
+                    .joint_of(&wheel.body)
+                    .and_then(|j| j.parent.clone())
+                    .unwrap_or_else(|| wheel.body.clone());
                 tyres.push(json!({
                     "name": short, "road_tyre": road_tyre, "radius": radius,
                     "carrier": carrier(&wheel.body), "p": p,
+                    "body": hub, "local": local(&hub, p),
                 }));
             }
             _ => {}
@@ -517,10 +1181,11 @@ pub fn scene(
         .joints
         .iter()
         .map(|j| {
+            let p = [j.point.x, j.point.y, j.point.z];
             json!({
                 "child": j.child, "kind": j.kind.name(),
                 "carrier": carrier_of(topo, &j.child),
-                "p": [j.point.x, j.point.y, j.point.z],
+                "p": p, "body": j.child, "local": local(&j.child, p),
             })
         })
         .collect();
@@ -725,89 +1390,131 @@ pub fn seven_dof_modes(model: &linear7::Model) -> Vec<SevenShape> {
         .collect()
 }
 
-/// The display frames: every k-th output time so that at most [`FRAME_RATE`]
-/// frames per second and [`MAX_FRAMES`] in all remain (indices into the run's rows).
+/// The display frames of a run with output times `t`: every
+/// [`frame_step`]-th row (indices into the run's rows).
 pub fn frame_indices(t: &[f64]) -> Vec<usize> {
-    if t.len() < 2 {
-        return (0..t.len()).collect();
-    }
-    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    let step =
-        (((1.0 / FRAME_RATE) / dt).floor().max(1.0) as usize).max(t.len().div_ceil(MAX_FRAMES));
-    (0..t.len()).step_by(step).collect()
+    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
+        return Vec::new();
+    };
+    (0..t.len()).step_by(frame_step(t0, t1, t.len())).collect()
 }
 
-fn motion(files: &[RunFile<'_>], frames: &[usize]) -> Value {
-    let mut m = serde_json::Map::new();
-    let t: Vec<f64> = files
-        .first()
-        .map(|f| {
-            frames
+/// Feeds the histories of `files` (one time grid) to a [`PageRecorder`] row by
+/// row in lockstep, with the pose columns of the `nonlinear` history at the
+/// frames when it has them.
+pub fn record(files: &[RunFile<'_>]) -> PageData {
+    let Some(first) = files.first() else {
+        return PageData::default();
+    };
+    let t = &first.history.t;
+    let n = t.len();
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(0.0),
+    );
+    let page_files: Vec<PageFile> = files
+        .iter()
+        .map(|f| PageFile::new(f.file, f.model, f.names))
+        .collect();
+    let mut rec = PageRecorder::new(page_files, t0, t1, n);
+    let cols: Vec<Vec<&[f64]>> = files
+        .iter()
+        .map(|f| f.names.iter().map(|c| f.column(c).unwrap_or(&[])).collect())
+        .collect();
+    // Poses: from the nonlinear history, if it has them.
+    let pose_src = files
+        .iter()
+        .find(|f| f.model == "nonlinear" && f.history.names.iter().any(|c| is_pose(c)))
+        .map(|f| f.history);
+    let pose_names: Vec<String> = pose_src
+        .map(|h| h.names.iter().filter(|c| is_pose(c)).cloned().collect())
+        .unwrap_or_default();
+    let pose_cols: Vec<&[f64]> = pose_src
+        .map(|h| {
+            pose_names
                 .iter()
-                .filter_map(|&i| f.history.t.get(i).copied())
+                .map(|c| h.column(c).unwrap_or(&[]))
                 .collect()
         })
         .unwrap_or_default();
-    m.insert("t".into(), json!(t));
-    m.insert("idx".into(), json!(frames));
-    for model in ["linear", "nonlinear"] {
-        let mut cols = serde_json::Map::new();
-        for f in files.iter().filter(|f| f.model == model) {
-            for name in f.names {
-                let Some(col) = f.column(name) else {
-                    continue;
-                };
-                let wanted = crate::history::STUDY_COLUMNS.contains(&name.as_str())
-                    || (name.starts_with("tyre_") && name.ends_with("_contact"));
-                if wanted && !cols.contains_key(name) {
-                    let v: Vec<f64> = frames.iter().filter_map(|&i| col.get(i).copied()).collect();
-                    cols.insert(name.clone(), json!(v));
-                }
-            }
-        }
-        m.insert(model.into(), Value::Object(cols));
+    if !pose_names.is_empty() {
+        rec.set_pose_names(&pose_names);
     }
-    Value::Object(m)
+    let mut row = Vec::new();
+    for k in 0..n {
+        for (fi, f) in files.iter().enumerate() {
+            row.clear();
+            row.extend(
+                cols[fi]
+                    .iter()
+                    .map(|c| c.get(k).copied().unwrap_or(f64::NAN)),
+            );
+            rec.push(fi, f.history.t.get(k).copied().unwrap_or(f64::NAN), &row);
+        }
+        if !pose_names.is_empty() && rec.is_frame(k) {
+            row.clear();
+            row.extend(
+                pose_cols
+                    .iter()
+                    .map(|c| c.get(k).copied().unwrap_or(f64::NAN)),
+            );
+            rec.push_poses(t[k], &row);
+        }
+    }
+    rec.finish()
 }
 
-/// The page for a run: `report` is the run's `report.json` value, `files` its
-/// CSV histories (same output times), `extras` the 3D scene and mode shapes.
-pub fn page(report: &Value, files: &[RunFile<'_>], extras: &Extras) -> String {
-    use rayon::prelude::*;
+/// `poses.csv` of a study: time (s) and the body pose columns
+/// (`trolleybus::channels::pose_channels`) of `h` at the 3D view's frames
+/// ([`frame_indices`]); `None` if `h` has no pose columns.
+pub fn poses_csv(h: &History) -> Option<String> {
+    let names: Vec<&str> = h
+        .names
+        .iter()
+        .map(String::as_str)
+        .filter(|c| is_pose(c))
+        .collect();
+    if names.is_empty() {
+        return None;
+    }
+    let cols: Vec<&[f64]> = names.iter().map(|c| h.column(c).unwrap_or(&[])).collect();
+    let mut s = String::from("t");
+    for n in &names {
+        s.push(',');
+        s.push_str(n);
+    }
+    s.push('\n');
+    for k in frame_indices(&h.t) {
+        let _ = write!(s, "{}", h.t[k]);
+        for c in &cols {
+            let _ = write!(s, ",{}", c.get(k).copied().unwrap_or(f64::NAN));
+        }
+        s.push('\n');
+    }
+    Some(s)
+}
+
+/// The page for a run: `report` is the run's `report.json` value, `data` what
+/// [`PageRecorder::finish`] gathered, `extras` the 3D scene and mode shapes.
+pub fn page(report: &Value, data: &PageData, extras: &Extras) -> String {
     #[derive(serde::Serialize)]
-    struct PageData<'a> {
+    struct Out<'a> {
         report: &'a Value,
-        charts: Vec<ChartData<'a>>,
-        motion: Value,
+        charts: &'a [ChartData],
+        motion: &'a Value,
         scene: &'a Option<Value>,
         modes: &'a Option<Value>,
     }
-    let specs = chart_specs(files);
-    // The plots are independent: built on every core the caller leaves free.
-    let (mut charts, psd) = rayon::join(
-        || {
-            specs
-                .par_iter()
-                .map(|s| chart_json(s, files))
-                .collect::<Vec<_>>()
-        },
-        || psd_charts(files),
-    );
-    charts.extend(psd);
-    let frames = files
-        .first()
-        .map(|f| frame_indices(&f.history.t))
-        .unwrap_or_default();
-    let data = PageData {
+    let out = Out {
         report,
-        charts,
-        motion: motion(files, &frames),
+        charts: &data.charts,
+        motion: &data.motion,
         scene: &extras.scene,
         modes: &extras.modes,
     };
     // Serialising plain data cannot fail; `</` inside a JSON string would end
     // the script element early.
-    let data = serde_json::to_string(&data)
+    let data = serde_json::to_string(&out)
         .unwrap_or_else(|_| "{}".into())
         .replace("</", "<\\/");
     let title = "ŠKODA 21 Tr: linear 7-DOF vs nonlinear 29-body model";
@@ -823,6 +1530,11 @@ pub fn page(report: &Value, files: &[RunFile<'_>], extras: &Extras) -> String {
          <script>\n{PAGE_JS}\n</script>\n</body>\n</html>\n"
     );
     s
+}
+
+/// [`page`] of the histories of `files` ([`record`]).
+pub fn page_of_files(report: &Value, files: &[RunFile<'_>], extras: &Extras) -> String {
+    page(report, &record(files), extras)
 }
 
 /// The page of `tbus study`: `report_json` is the text of its `report.json`, the
@@ -843,24 +1555,40 @@ pub fn study_page(
         RunFile::whole("linear_ride.csv", "linear", lin_ride),
         RunFile::whole("nonlinear_ride.csv", "nonlinear", non_ride),
     ];
-    Ok(page(&report, &files, extras))
+    Ok(page_of_files(&report, &files, extras))
 }
 
 /// [`study_page`] of files that hold column subsets of the histories (what
-/// `tbus study` writes, without copying the columns).
+/// `tbus study` writes, without copying the columns); FRF plots from `frf`
+/// ([`add_frf_chart`]'s series per plot) when given.
 ///
 /// # Errors
 /// A `report_json` that is not JSON.
 pub fn study_page_of(report_json: &str, files: &[RunFile<'_>], extras: &Extras) -> Result<String> {
     let report: Value =
         serde_json::from_str(report_json).map_err(CliError::model("report.json"))?;
-    Ok(page(&report, files, extras))
+    let mut data = record(files);
+    if let Some(f) = &extras.frf {
+        add_frfs(&mut data, f);
+    }
+    Ok(page(&report, &data, extras))
 }
 
 /// `tbus report RUN_DIR`: the page of an existing study output directory, from
-/// its CSV files and `report.json` (the 3D scene and the mode shapes are rebuilt
-/// from the vehicle data `c`, which must be the run's).
+/// its CSV files, `poses.csv` (when there) and `report.json` (the 3D scene, the
+/// mode shapes and the FRFs are rebuilt from the vehicle data `c`, which must
+/// be the run's).
+///
+/// # Errors
+/// A missing or unreadable `report.json`, `linear.csv` or `nonlinear.csv`; CSVs
+/// of different lengths; the model errors of the vehicle data.
 pub fn from_run_dir(dir: &Path, c: &crate::cli::Common) -> Result<String> {
+    if !dir.is_dir() {
+        return Err(CliError::Model {
+            context: dir.display().to_string(),
+            reason: "not a directory (expected the output directory of `tbus study`)".into(),
+        });
+    }
     let read = |name: &str| History::read(&dir.join(name));
     let report_path = dir.join("report.json");
     let text = crate::output::read_text(&report_path)?;
@@ -872,6 +1600,7 @@ pub fn from_run_dir(dir: &Path, c: &crate::cli::Common) -> Result<String> {
     let non = read("nonlinear.csv")?;
     let lin_ride = read("linear_ride.csv").ok();
     let non_ride = read("nonlinear_ride.csv").ok();
+    let poses = read("poses.csv").ok();
     let mut files = vec![
         RunFile::whole("linear.csv", "linear", &lin),
         RunFile::whole("nonlinear.csv", "nonlinear", &non),
@@ -882,8 +1611,57 @@ pub fn from_run_dir(dir: &Path, c: &crate::cli::Common) -> Result<String> {
     if let Some(h) = &non_ride {
         files.push(RunFile::whole("nonlinear_ride.csv", "nonlinear", h));
     }
+    for f in &files {
+        if f.history.len() != lin.len() {
+            return Err(CliError::Model {
+                context: dir.join(f.file).display().to_string(),
+                reason: format!(
+                    "{} rows, but linear.csv has {} (the files of one run share their output times)",
+                    f.history.len(),
+                    lin.len()
+                ),
+            });
+        }
+    }
     let extras = extras_for(c, &report, &non.t)?;
-    Ok(page(&report, &files, &extras))
+    let page_files: Vec<PageFile> = files
+        .iter()
+        .map(|f| PageFile::new(f.file, f.model, f.names))
+        .collect();
+    let n = lin.len();
+    let (t0, t1) = (
+        lin.t.first().copied().unwrap_or(0.0),
+        lin.t.last().copied().unwrap_or(0.0),
+    );
+    let mut rec = PageRecorder::new(page_files, t0, t1, n);
+    if let Some(p) = &poses {
+        rec.set_pose_names(&p.names);
+    }
+    let mut row = Vec::new();
+    for k in 0..n {
+        for (fi, f) in files.iter().enumerate() {
+            row.clear();
+            row.extend(
+                f.history
+                    .columns
+                    .iter()
+                    .map(|c| c.get(k).copied().unwrap_or(f64::NAN)),
+            );
+            rec.push(fi, f.history.t[k], &row);
+        }
+    }
+    if let Some(p) = &poses {
+        for k in 0..p.len() {
+            row.clear();
+            row.extend(p.columns.iter().map(|c| c[k]));
+            rec.push_poses(p.t[k], &row);
+        }
+    }
+    let mut data = rec.finish();
+    if let Some(f) = &extras.frf {
+        add_frfs(&mut data, f);
+    }
+    Ok(page(&report, &data, &extras))
 }
 
 /// The scene and the modes for a run of the vehicle and scenario in `c`.
@@ -925,7 +1703,10 @@ pub fn extras(
     body: Vec<SevenShape>,
 ) -> Result<Extras> {
     let frames: Vec<f64> = frame_indices(t).iter().map(|&i| t[i]).collect();
-    let scene = scene(tb, passage, &frames)?;
+    let speed = passage.motion().state(0.0).1;
+    // The FRFs (a linearisation and 400 complex solves) beside the scene.
+    let (scene, frf) = rayon::join(|| scene(tb, passage, &frames), || frf_plots(tb, lin, speed));
+    let scene = scene?;
     let seven = seven_dof_modes(lin);
     let w = lever_arms(tb);
     let lines_up = body.len() == modes.nonlinear.len()
@@ -991,6 +1772,7 @@ pub fn extras(
         })
         .collect();
     Ok(Extras {
+        frf: Some(frf?),
         scene: Some(scene),
         modes: Some(json!({
             "pairs": pair_rows,
@@ -1051,7 +1833,7 @@ mod tests {
         }
         let report = json!({ "scenario": { "events": [] } });
         let files = [RunFile::whole("linear.csv", "linear", &h)];
-        let html = page(&report, &files, &Extras::default());
+        let html = page_of_files(&report, &files, &Extras::default());
         assert_eq!(
             html.matches("</script>").count(),
             4,
@@ -1087,6 +1869,64 @@ mod tests {
         let inner = &text[2..text.len() - 2];
         for (t, w) in inner.split(',').zip(&want) {
             assert_eq!(t.parse::<f64>().unwrap().to_bits(), w.to_bits(), "{t}");
+        }
+    }
+
+    #[test]
+    fn the_recorder_keeps_what_the_batch_envelope_keeps() {
+        // Two files of one time grid pushed row by row in lockstep: every
+        // chart's kept rows must be exactly envelope_indices over the whole
+        // histories (the batch reference), and the kept values the histories'
+        // values at those rows (exact: values are copied, never computed).
+        let n = 30_001;
+        let mut a = History::new(&["z", "seat_az"]);
+        let mut b = History::new(&["z", "tyre_1_contact"]);
+        for k in 0..n {
+            let t = k as f64 * 1e-3;
+            let spike = if k == 12_345 { 3.0 } else { 0.0 };
+            a.push(t, &[(3.0 * t).sin() * 1e-2 + spike, (50.0 * t).cos()]);
+            b.push(
+                t,
+                &[
+                    (3.1 * t).sin() * 1.1e-2,
+                    if k % 977 == 0 { 0.0 } else { 1.0 },
+                ],
+            );
+        }
+        let files = [
+            RunFile::whole("linear.csv", "linear", &a),
+            RunFile::whole("nonlinear.csv", "nonlinear", &b),
+        ];
+        let d = record(&files);
+        let by_id = |id: &str| d.charts.iter().find(|c| c.id == id).unwrap();
+        // ch_z overlays both files' z.
+        let z = by_id("ch_z");
+        let want = envelope_indices(&a.t, &[&a.columns[0], &b.columns[0]], COLUMNS);
+        assert_eq!(z.idx.as_ref().unwrap(), &want);
+        assert!(want.contains(&12_345));
+        for (j, &i) in want.iter().enumerate() {
+            assert_eq!(z.x[j].to_bits(), a.t[i].to_bits());
+            assert_eq!(z.y[0][j].to_bits(), a.columns[0][i].to_bits());
+            assert_eq!(z.y[1][j].to_bits(), b.columns[0][i].to_bits());
+        }
+        let c = by_id("ch_tyre_1_contact");
+        assert_eq!(
+            c.idx.as_ref().unwrap(),
+            &envelope_indices(&b.t, &[&b.columns[1]], COLUMNS)
+        );
+        // Frames: uniform, ≤ FRAME_RATE per second.
+        let ft = d.motion["t"].as_array().unwrap();
+        assert_eq!(ft.len(), frame_indices(&a.t).len());
+        assert_eq!(ft.len(), (n - 1) / 10 + 1);
+        // The PSD of seat_az: the streaming Welch against ride::welch on the
+        // whole record (same segment choice; 1e-12 relative, see ride's test).
+        let p = by_id("psd_seat_az");
+        let seg = psd_segment(n).unwrap();
+        let w = ride::welch(&a.columns[1], 1000.0, &ride::WelchOptions::new(seg)).unwrap();
+        let top = w.density.iter().cloned().fold(0.0, f64::max);
+        for (j, f) in p.x.iter().enumerate() {
+            let k = (f / w.resolution).round() as usize;
+            assert!((p.y[0][j] - w.density[k]).abs() <= 1e-12 * top);
         }
     }
 

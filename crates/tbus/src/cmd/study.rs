@@ -150,7 +150,9 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
         }
         v
     };
-    let (lin_names, non_names) = (with(&lin_out), with(&non_out));
+    let (lin_names, mut non_names) = (with(&lin_out), with(&non_out));
+    // report.html's 3D view: every body's pose (poses.csv, at the frames only).
+    non_names.extend(trolleybus::channels::pose_channels(&tb));
     models::check_road(&data, sc, &tb.road_tyres())?;
     crate::checks::memory(sc, crate::checks::STUDY_BYTES_PER_SAMPLE, "the study")?;
     pb.inc(1);
@@ -256,7 +258,12 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
 fn paper_and<'a>(h: &'a History, outputs: &'a [String]) -> Vec<&'a str> {
     let mut names: Vec<&str> = crate::history::STUDY_COLUMNS.to_vec();
     if outputs.iter().any(|n| n == "all") {
-        names.extend(h.names.iter().map(String::as_str).filter(|n| !names_has(n)));
+        names.extend(
+            h.names
+                .iter()
+                .map(String::as_str)
+                .filter(|n| !names_has(n) && !crate::html::is_pose(n)),
+        );
     } else {
         names.extend(outputs.iter().map(String::as_str));
     }
@@ -334,6 +341,9 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
     files.push((dir.join("report.json"), json.into_bytes()));
     files.push((dir.join("report.md"), report::markdown(&r).into_bytes()));
     files.push((dir.join("report.html"), page?.into_bytes()));
+    if let Some(p) = crate::html::poses_csv(non) {
+        files.push((dir.join("poses.csv"), p.into_bytes()));
+    }
     let html_s = k.html_s + page_s;
     // The CSVs are written row by row from the histories, never built as text.
     let streams: Vec<(PathBuf, crate::output::Writer<'_>)> = vec![
