@@ -12,7 +12,7 @@
 //      nonlinear_ride.csv) is drawn red; zooming one plot zooms all;
 //   6. time to interactive (navigation start to window.__tbus.ready: the 3D
 //      view and figures 6–9 drawn; the other plots build on scrolling) ≤ TTI_MS.
-// Usage: node check-report.mjs RUN_DIR [--screenshots DIR]
+// Usage: node check-report.mjs RUN_DIR [--browser chromium|firefox] [--screenshots DIR]
 // Exit status 0 when every check passes, 1 otherwise; one line per check.
 import { chromium } from "playwright-core";
 import fs from "node:fs";
@@ -60,31 +60,67 @@ const check = (name, ok, detail) => {
   if (!ok) failures.push(name);
 };
 
-const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), "tbus-chromium-"));
-const ctx = await chromium.launchPersistentContext(userDataDir, {
-  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-  headless: true,
-  viewport: { width: 1400, height: 900 },
-  args: [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    // WebGL without a GPU: Chromium's software renderer (SwiftShader), which
-    // recent versions enable only on request.
-    "--enable-unsafe-swiftshader",
-  ],
-});
+// --browser chromium (default): Debian's chromium driven by playwright-core.
+// --browser firefox: Debian's firefox-esr driven by puppeteer-core over WebDriver
+// BiDi (playwright-core needs its own patched Firefox). Headless Firefox finds no
+// GL driver here ("Exhausted GL driver options"), so it runs headed on the X
+// display in $DISPLAY (xtask starts an Xvfb) with Mesa's software GL; the time
+// to interactive is reported there but the ≤ 2 s goal is Chromium's.
+const browserAt = args.indexOf("--browser");
+const browserName = browserAt >= 0 ? args[browserAt + 1] : "chromium";
+const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), `tbus-${browserName}-`));
+let ctx, page;
+if (browserName === "firefox") {
+  const puppeteer = (await import("puppeteer-core")).default;
+  ctx = await puppeteer.launch({
+    browser: "firefox",
+    protocol: "webDriverBiDi",
+    executablePath: process.env.FIREFOX || "/usr/bin/firefox-esr",
+    headless: false,
+    userDataDir,
+    env: { ...process.env, LIBGL_ALWAYS_SOFTWARE: "1", MOZ_ENABLE_WAYLAND: "0" },
+    extraPrefsFirefox: {
+      // Software GL is blocklisted for WebGL by default.
+      "webgl.force-enabled": true,
+      "gfx.blocklist.all": -1,
+      "webgl.disable-fail-if-major-performance-caveat": true,
+      "network.proxy.type": 0,
+    },
+  });
+  page = await ctx.newPage();
+  await page.setViewport({ width: 1400, height: 900 });
+  // playwright's signatures, used below.
+  const wf = page.waitForFunction.bind(page);
+  page.waitForFunction = (fn, arg, opts) => wf(fn, opts || {}, arg);
+  page.waitForTimeout = (ms) => new Promise((r) => setTimeout(r, ms));
+  page.locator = (sel) => ({ screenshot: async (o) => (await page.$(sel)).screenshot(o) });
+} else {
+  ctx = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    headless: true,
+    viewport: { width: 1400, height: 900 },
+    args: [
+      "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+      "--disable-background-networking", "--disable-component-update", "--disable-sync",
+      // WebGL without a GPU: Chromium's software renderer (SwiftShader), which
+      // recent versions enable only on request.
+      "--enable-unsafe-swiftshader",
+    ],
+  });
+}
+console.log(`browser: ${browserName}`);
 const errors = [];
 const requests = [];
 try {
-  const page = ctx.pages()[0] || (await ctx.newPage());
+  page = page || ctx.pages()[0] || (await ctx.newPage());
   page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
   page.on("pageerror", (e) => errors.push(String(e)));
-  page.on("request", (r) => { if (!r.url().startsWith("file:") && !r.url().startsWith("data:")) requests.push(r.url()); });
+  page.on("request", (r) => { const u = r.url(); if (!u.startsWith("file:") && !u.startsWith("data:") && !u.startsWith("about:")) requests.push(u); });
   await page.goto(pathToFileURL(html).href, { waitUntil: "load", timeout: 60000 });
   await page.waitForFunction(() => window.__tbus && window.__tbus.ready, null, { timeout: 30000 });
   const [tti, script] = await page.evaluate(() => [window.__tbus.readyAt, window.__tbus.scriptMs]);
   console.log(`browser: time to interactive ${tti.toFixed(0)} ms (navigation start to the 3D view and figures 6–9 drawn and every control live; the other plots build as they scroll into view; the page's script ${script.toFixed(0)} ms of it)`);
-  check(`time to interactive ≤ ${TTI_MS} ms`, tti <= TTI_MS, `${tti.toFixed(0)} ms`);
+  if (browserName === "chromium") check(`time to interactive ≤ ${TTI_MS} ms`, tti <= TTI_MS, `${tti.toFixed(0)} ms`);
   check("no network requests", requests.length === 0, requests.slice(0, 3).join(", "));
   const three = await page.evaluate(() => ({ ok: window.__tbus.three.ok, reason: window.__tbus.three.reason }));
   check("3D view (WebGL) is up", three.ok, three.reason);
