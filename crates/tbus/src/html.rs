@@ -18,18 +18,27 @@
 //!   visible; the full data stay in the CSV files. `x` holds the times (s) of
 //!   the kept samples, so the page's size is bounded by the number of plots
 //!   times [`COLUMNS`], whatever the run's length.
-//! * `scene`: the 29-body model at static equilibrium, from the model itself:
+//! The data are gathered row by row by [`PageRecorder`] (memory bounded
+//! whatever the run's length); [`page`] writes the page from them.
+//!
+//! * `scene`: the 29-body model at static equilibrium, from the model itself
+//!   (each body's frame `o0`, `r0` and every drawn point in body coordinates):
 //!   every body as a box with the principal moments of inertia of its mass
 //!   (edges `a = √(6 (I_yy + I_zz − I_xx) / m)`, …), every two-marker force
 //!   element (air springs, dampers, bushings) and every tyre as a line between
 //!   its markers, every joint as a dot at its point, and the road height under
 //!   each tyre track.
-//! * `motion`: the paper's seven coordinates of both models and the tyres'
-//!   contact flags at the display frames. The 3D view moves each body with the
-//!   carrier it hangs from in the tree (car body: φ, θ, z about the sprung CoG;
-//!   front half axles: z1, z2; rear axle: z3, φ3), which is what the seven
-//!   coordinates describe; motion of a body relative to its carrier (wheel
-//!   steer, rod travel, seat bounce) is not shown.
+//! * `motion`: the 3D view's frames (every [`frame_step`]-th row: at most
+//!   [`FRAME_RATE`] per second and [`MAX_FRAMES`] in all): their times `t`,
+//!   the paper's seven coordinates of both models and the tyres' contact flags,
+//!   and `poses`, every 29-body body's pose at the frames (the study's
+//!   `poses.csv`: `body_<b>_x/_y/_z` in m and Bryant angles `_rx/_ry/_rz` in rad,
+//!   see `trolleybus::channels`). The 3D view moves each body by its own pose
+//!   (displacements and rotations from rest × the display scale), so it shows
+//!   the full 47-coordinate state; the 7-DOF ghost and the mode animation move
+//!   the bodies with the carrier each hangs from by the seven coordinates.
+//! * `frf` plots (`group: "frf"`, [`frf_plots`]): |H| per metre of road of φ,
+//!   θ, z and the seat acceleration for both models.
 //! * `modes`: both models' modes, the 7-DOF shapes and the 29-body shapes
 //!   projected onto the seven coordinates, and the match by shape
 //!   ([`crate::report::match_modes`]).
@@ -64,9 +73,9 @@ pub const COLUMNS: usize = 1000;
 /// rate is lower).
 pub const FRAME_RATE: f64 = 100.0;
 
-/// At most this many 3D frames (a run longer than 200 s gets a lower frame rate),
-/// so that the page stays small for any run length.
-pub const MAX_FRAMES: usize = 20_000;
+/// At most this many 3D frames (a run longer than 20 s gets a lower frame rate),
+/// so that the page (174 pose values per frame) stays small for any run length.
+pub const MAX_FRAMES: usize = 2000;
 
 const UPLOT_JS: &str = include_str!("../assets/uPlot.iife.min.js");
 const UPLOT_CSS: &str = include_str!("../assets/uPlot.min.css");
@@ -1914,10 +1923,16 @@ mod tests {
             c.idx.as_ref().unwrap(),
             &envelope_indices(&b.t, &[&b.columns[1]], COLUMNS)
         );
-        // Frames: uniform, ≤ FRAME_RATE per second.
+        // Frames: every 16th row (⌈30 001 / 2000⌉ > the 10 rows of 1/FRAME_RATE).
         let ft = d.motion["t"].as_array().unwrap();
         assert_eq!(ft.len(), frame_indices(&a.t).len());
-        assert_eq!(ft.len(), (n - 1) / 10 + 1);
+        assert_eq!(ft.len(), (n - 1) / 16 + 1);
+        // At most MAX_FRAMES frames whatever the length, FRAME_RATE per second.
+        for rows in [11, 9_001, 600_001, 12_000_001] {
+            let step = frame_step(0.0, (rows - 1) as f64 * 1e-3, rows);
+            assert!(rows.div_ceil(step) <= MAX_FRAMES, "{rows}");
+            assert!(step >= 10, "{rows}");
+        }
         // The PSD of seat_az: the streaming Welch against ride::welch on the
         // whole record (same segment choice; 1e-12 relative, see ride's test).
         let p = by_id("psd_seat_az");
