@@ -54,7 +54,7 @@
   el("div", { class: "note", text:
     "Every body moves by its own pose from the full 47-coordinate state of the 29-body run " +
     "(poses.csv: steering, rod travel and seat bounce included); the ghost moves by the 7-DOF " +
-    "model's seven coordinates; a mode moves the bodies by the seven coordinates of its shape. " +
+    "model's seven coordinates; a 29-body mode moves every body by its full shape (through the forward kinematics), the ghost by the 7-DOF shape. " +
     "Magenta dot: the driver seat's body-frame origin. Red tyre: off the road. Green lines: air springs; orange: bushings (rod ends, damper top eyes); " +
     "black dots: joints. Drag to orbit, wheel to zoom." }, controls);
 
@@ -342,6 +342,21 @@
     }
     const qa = new THREE.Quaternion(), qb = new THREE.Quaternion(), eu = new THREE.Euler();
     const axis = new THREE.Vector3();
+    // A 29-body mode: body poses at equally spaced phases (the full shape through
+    // the forward kinematics), interpolated linearly in phase.
+    const modeBodies = (D.modes && D.modes.bodies) || [];
+    function modePoses(P, ph) {
+      const n = P.length, x = ((ph / (2 * Math.PI)) % 1 + 1) % 1 * n;
+      const i0 = Math.floor(x) % n, i1 = (i0 + 1) % n, a = x - Math.floor(x);
+      modeBodies.forEach((name, b) => {
+        const g = poseRig.g[name];
+        if (!g) return;
+        const v = (j) => (1 - a) * P[i0][6 * b + j] + a * P[i1][6 * b + j];
+        g.position.set(v(0), v(1), v(2));
+        eu.set(v(3), v(4), v(5), "XYZ");
+        g.quaternion.setFromEuler(eu);
+      });
+    }
     function posePoses(f, k) {
       const fr = Math.max(0, Math.min(f, (M.pose_t || []).length - 1));
       for (const b of sc.bodies) {
@@ -444,13 +459,14 @@
     function render() {
       const k = Number(scaleSel.value);
       let tNow;
-      const usePoses = hasPoses && !modeAnim;
+      const usePoses = hasPoses && (!modeAnim || !!modeAnim.poses);
       for (const k2 in main.g) main.g[k2].visible = !usePoses;
       for (const k2 in poseRig.g) poseRig.g[k2].visible = usePoses;
       if (modeAnim) {
         const ph = ((performance.now() - modeAnim.start) / 1500) * 2 * Math.PI;
         pose(main, modeAnim.q(modeAnim.non, ph), 1);
         pose(ghost, modeAnim.q(modeAnim.lin, ph), 1);
+        if (usePoses) modePoses(modeAnim.poses, ph);
         tNow = M.t[frame] || 0;
       } else {
         pose(main, qAt("nonlinear", frame), k);
@@ -495,8 +511,8 @@
         const p = new THREE.Vector3(w[0], w[1], w[2]).project(camera);
         return [(p.x + 1) / 2 * canvas.width, (1 - p.y) / 2 * canvas.height];
       },
-      startMode: (lin, non, label) => {
-        modeAnim = { lin, non, start: performance.now(),
+      startMode: (lin, non, label, poses) => {
+        modeAnim = { lin, non, poses, start: performance.now(),
           q: (shape, ph) => {
             const q = {};
             COORDS.forEach((c, i) => {
@@ -574,7 +590,8 @@
         tr.classList.add("active");
         playing = false; play.textContent = "play";
         three.startMode(l && l.shape_display, n && n.shape_display,
-          `mode: 7-DOF ${f3(l && l.frequency_hz)} Hz / 29-body ${f3(n && n.frequency_hz)} Hz`);
+          `mode: 7-DOF ${f3(l && l.frequency_hz)} Hz / 29-body ${f3(n && n.frequency_hz)} Hz` +
+          (n && n.poses ? " (29-body: every body by the full mode shape)" : ""), n && n.poses);
       });
     });
   } else {

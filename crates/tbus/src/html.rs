@@ -1258,6 +1258,54 @@ pub struct SevenShape {
     /// roll): near 1 for a mode of the car body or an axle, small for a local
     /// mode (a rod, the steering, a seat, lateral axle motion).
     pub visibility: f64,
+    /// The 29-body shape over all joint coordinates (`[re, im]` per coordinate
+    /// of the model, the left-out spins 0; same scale as `shape`); `None` for a
+    /// 7-DOF mode.
+    pub full: Option<Vec<[f64; 2]>>,
+}
+
+/// Phases per cycle at which a 29-body mode's body poses are computed for the
+/// page (the animation interpolates between them).
+pub const MODE_PHASES: usize = 12;
+
+/// Body poses of a 29-body mode at [`MODE_PHASES`] phases φ: the state
+/// q0 + Re(c·v·e^{iφ}) (v the full shape, c the complex display factor, at most
+/// `cap` m or rad in any coordinate) through the forward kinematics; per phase
+/// the bodies' [x, y, z, rx, ry, rz] (m, rad) in body order, rounded to 1e-7.
+fn mode_poses(
+    sys: &mut mbs::System,
+    y0: &[f64],
+    full: &[[f64; 2]],
+    c: [f64; 2],
+    cap: f64,
+) -> Option<Vec<Vec<f64>>> {
+    let amp: Vec<[f64; 2]> = full
+        .iter()
+        .map(|v| [c[0] * v[0] - c[1] * v[1], c[0] * v[1] + c[1] * v[0]])
+        .collect();
+    let big = amp.iter().map(|a| a[0].hypot(a[1])).fold(0.0, f64::max);
+    if big == 0.0 {
+        return None;
+    }
+    let k = if big > cap { cap / big } else { 1.0 };
+    let round = |x: f64| (x * 1e7).round() / 1e7;
+    let mut out = Vec::with_capacity(MODE_PHASES);
+    for p in 0..MODE_PHASES {
+        let ph = std::f64::consts::TAU * p as f64 / MODE_PHASES as f64;
+        let (sn, cs) = ph.sin_cos();
+        let mut y = y0.to_vec();
+        for (i, a) in amp.iter().enumerate() {
+            y[i] += k * (a[0] * cs - a[1] * sn);
+        }
+        let frames = sys.body_frames(&y).ok()?;
+        let mut row = Vec::with_capacity(6 * frames.len());
+        for f in frames {
+            let r = trolleybus::channels::bryant_angles(&f.rotation);
+            row.extend(f.origin.iter().chain(&r).map(|&x| round(x)));
+        }
+        out.push(row);
+    }
+    Some(out)
 }
 
 /// The 29-body model's damped modes about static equilibrium (free spins, i.e.
@@ -1375,6 +1423,13 @@ pub fn body_modes_on_seven(tb: &trolleybus::Trolleybus) -> Result<Vec<SevenShape
             overdamped: m.damped_frequency == 0.0,
             shape: s,
             visibility,
+            full: Some({
+                let mut full = vec![[0.0; 2]; n];
+                for (c, &k) in keep.iter().enumerate() {
+                    full[k] = [v[c].re / vmax, v[c].im / vmax];
+                }
+                full
+            }),
         });
     }
     Ok(out)
@@ -1395,6 +1450,7 @@ pub fn seven_dof_modes(model: &linear7::Model) -> Vec<SevenShape> {
             overdamped: m.overdamped,
             shape: std::array::from_fn(|i| [m.shape[i].re, m.shape[i].im]),
             visibility: 1.0,
+            full: None,
         })
         .collect()
 }
@@ -1753,8 +1809,29 @@ pub fn extras(
             [f * (a * re + b * im), f * (b * re - a * im)]
         })
     };
-    let row = |m: &SevenShape, dominant: &str| {
+    // The complex factor `display` multiplies a shape by.
+    let factor = |s: &[[f64; 2]; 7]| -> Option<[f64; 2]> {
+        let k = (0..7).max_by(|&a, &b| {
+            let n = |i: usize| (s[i][0].hypot(s[i][1])) * w[i];
+            n(a).total_cmp(&n(b))
+        })?;
+        let (re, im) = (s[k][0], s[k][1]);
+        let mag = re.hypot(im) * w[k];
+        (mag > 0.0).then(|| {
+            let f = 0.05 / (mag * re.hypot(im));
+            [f * re, -f * im]
+        })
+    };
+    let mut fk = mbs::System::flat(tb.model().clone());
+    let y0 = tb.equilibrium_state();
+    let mut poses_of = |m: &SevenShape| -> Option<Vec<Vec<f64>>> {
+        let full = m.full.as_ref()?;
+        mode_poses(&mut fk, &y0, full, factor(&m.shape)?, 0.05)
+    };
+    let body_poses: Vec<Option<Vec<Vec<f64>>>> = body.iter().map(&mut poses_of).collect();
+    let row = |m: &SevenShape, dominant: &str, poses: Option<&Vec<Vec<f64>>>| {
         json!({
+            "poses": poses,
             "frequency_hz": m.row.frequency_hz,
             "damped_hz": m.row.damped_hz,
             "damping_ratio": m.row.damping_ratio,
@@ -1768,14 +1845,16 @@ pub fn extras(
     let pair_rows: Vec<Value> = pairs
         .iter()
         .map(|p| {
-            let l = p.linear.map(|i| row(&seven[i], &seven[i].row.dominant));
+            let l = p
+                .linear
+                .map(|i| row(&seven[i], &seven[i].row.dominant, None));
             let n = p.nonlinear.map(|j| {
                 let dom = if lines_up {
                     modes.nonlinear[j].dominant.as_str()
                 } else {
                     ""
                 };
-                row(&body[j], dom)
+                row(&body[j], dom, body_poses[j].as_ref())
             });
             json!({ "linear": l, "nonlinear": n, "mac": p.mac })
         })
@@ -1786,6 +1865,7 @@ pub fn extras(
         modes: Some(json!({
             "pairs": pair_rows,
             "weights": w,
+            "bodies": tb.model().body_names(),
             "note": format!(
                 "Each 7-DOF mode with the 29-body mode of largest MAC (shapes over φ, θ, z, z1, z2, z3, φ3; \
                  rotations weighted by lever arms {:.2} m (φ, φ3) and {:.2} m (θ)); 29-body modes whose \
@@ -1942,6 +2022,52 @@ mod tests {
         for (j, f) in p.x.iter().enumerate() {
             let k = (f / w.resolution).round() as usize;
             assert!((p.y[0][j] - w.density[k]).abs() <= 1e-12 * top);
+        }
+    }
+
+    #[test]
+    fn mode_poses_move_the_sprung_cog_by_the_seven_coordinate_shape() {
+        // Independent of the page: the seven-coordinate shape is J·v (J the
+        // Jacobian of the paper's coordinates, by central differences), the poses
+        // the forward kinematics of q0 + Re(c v e^{iφ}). For the bounce mode at a
+        // small amplitude (c = 0.01, so at most 1 cm or 10 mrad per coordinate)
+        // the sprung CoG's height from the car body's pose must move by
+        // Re(c s_z e^{iφ}) to first order: the second-order rest is ~(1e-2)² × a
+        // lever arm of a few metres, so 1e-3 × |c s_z| + 5e-6 m is ample.
+        let data = trolleybus::VehicleData::skoda_21tr().unwrap();
+        let tb = trolleybus::Trolleybus::build(&data, trolleybus::Variant::Nonlinear).unwrap();
+        let body = body_modes_on_seven(&tb).unwrap();
+        let named = crate::models::trolleybus_modes(&tb).unwrap();
+        let j = named.iter().position(|m| m.dominant == "z").unwrap();
+        let m = &body[j];
+        let mut sys = mbs::System::flat(tb.model().clone());
+        let y0 = tb.equilibrium_state();
+        let c = [0.01, 0.0];
+        let poses = mode_poses(&mut sys, &y0, m.full.as_ref().unwrap(), c, 1.0).unwrap();
+        assert_eq!(poses.len(), MODE_PHASES);
+        let cb = tb.model().body_index("car_body").unwrap();
+        let f0 = sys.body_frames(&y0).unwrap()[cb];
+        let cog0 = sys
+            .marker_position("car_body", Some("sprung_cog"), &y0)
+            .unwrap();
+        let local: [f64; 3] = std::array::from_fn(|j| {
+            (0..3)
+                .map(|i| f0.rotation[i][j] * (cog0[i] - f0.origin[i]))
+                .sum()
+        });
+        let sz = m.shape[2];
+        for (p, row) in poses.iter().enumerate() {
+            let ph = std::f64::consts::TAU * p as f64 / MODE_PHASES as f64;
+            let pose = &row[6 * cb..6 * cb + 6];
+            let r = mbs::spatial::bryant(&[pose[3], pose[4], pose[5]]);
+            let z = pose[2] + (0..3).map(|k| r[(2, k)] * local[k]).sum::<f64>();
+            let want = c[0] * (sz[0] * ph.cos() - sz[1] * ph.sin());
+            let tol = 1e-3 * c[0] * sz[0].hypot(sz[1]) + 5e-6;
+            assert!(
+                (z - cog0[2] - want).abs() < tol,
+                "phase {p}: {} vs {want}",
+                z - cog0[2]
+            );
         }
     }
 
