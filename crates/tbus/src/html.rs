@@ -358,6 +358,8 @@ struct ChartAcc {
     /// Rows kept whatever the envelope (the first, the last).
     forced: Vec<Kept>,
     last: Option<Kept>,
+    /// The row being taken (one-file charts).
+    scratch: Vec<f64>,
     idx: Vec<usize>,
     x: Vec<f64>,
     y: Vec<Vec<f64>>,
@@ -404,6 +406,7 @@ impl ChartAcc {
             column: None,
             forced: Vec::new(),
             last: None,
+            scratch: Vec::new(),
             idx: Vec::new(),
             x: Vec::new(),
             y: vec![Vec::new(); ns],
@@ -419,6 +422,19 @@ impl ChartAcc {
         cols: &Columns,
     ) {
         let ns = self.spec.series.len();
+        if self.n_files == 1 && self.pending.is_empty() && row == self.base {
+            // One file: the row is complete at once (no allocation per row).
+            let mut v = std::mem::take(&mut self.scratch);
+            v.clear();
+            v.resize(ns, f64::NAN);
+            for (s, x) in vals {
+                v[s] = x;
+            }
+            self.base += 1;
+            self.take(row, t, &v, cols);
+            self.scratch = v;
+            return;
+        }
         while self.base + self.pending.len() <= row {
             self.pending.push_back(Pending {
                 t,
@@ -442,14 +458,7 @@ impl ChartAcc {
             let p = self.pending.pop_front().expect("front exists");
             let r = self.base;
             self.base += 1;
-            self.take(
-                Kept {
-                    row: r,
-                    t: p.t,
-                    v: p.v,
-                },
-                cols,
-            );
+            self.take(r, p.t, &p.v, cols);
         }
     }
 
@@ -475,32 +484,49 @@ impl ChartAcc {
         }
     }
 
-    /// A complete row.
-    fn take(&mut self, k: Kept, cols: &Columns) {
+    /// A complete row: index, time and the chart's series values.
+    fn take(&mut self, row: usize, t: f64, v: &[f64], cols: &Columns) {
+        let set = |k: &mut Kept| {
+            k.row = row;
+            k.t = t;
+            k.v.copy_from_slice(v);
+        };
         if cols.keep_all {
-            self.emit(&k);
+            self.idx.push(row);
+            self.x.push(t);
+            for (y, x) in self.y.iter_mut().zip(v) {
+                y.push(*x);
+            }
             return;
         }
-        let c = cols.of(k.t);
+        let k = || Kept {
+            row,
+            t,
+            v: v.to_vec(),
+        };
+        let c = cols.of(t);
         if self.column != Some(c) {
             self.flush();
             self.column = Some(c);
-            self.cand = (0..k.v.len()).map(|_| (k.clone(), k.clone())).collect();
+            self.cand = (0..v.len()).map(|_| (k(), k())).collect();
         } else {
-            for s in 0..k.v.len() {
+            for s in 0..v.len() {
                 // NaN never wins a comparison; it is kept by its own column's first sample.
-                if k.v[s] < self.cand[s].0.v[s] {
-                    self.cand[s].0 = k.clone();
+                if v[s] < self.cand[s].0.v[s] {
+                    set(&mut self.cand[s].0);
                 }
-                if k.v[s] > self.cand[s].1.v[s] {
-                    self.cand[s].1 = k.clone();
+                if v[s] > self.cand[s].1.v[s] {
+                    set(&mut self.cand[s].1);
                 }
             }
         }
-        if k.row == 0 {
-            self.forced.push(k.clone());
+        if row == 0 {
+            self.forced.push(k());
         }
-        self.last = Some(k);
+        match &mut self.last {
+            Some(l) => set(l),
+            None => self.last = Some(k()),
+        }
     }
 
     fn finish(mut self, files: &[PageFile], cols: &Columns) -> ChartData {
@@ -508,14 +534,7 @@ impl ChartAcc {
         while let Some(p) = self.pending.pop_front() {
             let r = self.base;
             self.base += 1;
-            self.take(
-                Kept {
-                    row: r,
-                    t: p.t,
-                    v: p.v,
-                },
-                cols,
-            );
+            self.take(r, p.t, &p.v, cols);
         }
         if !cols.keep_all {
             if let Some(l) = self.last.take() {
@@ -959,6 +978,19 @@ pub fn frf_plots(
     let layout = tb.layout();
     let seat = layout.points.iter().find(|p| p.name == "seat");
     let mut out = Vec::new();
+    // The 29-body responses: one solve per frequency and input for all channels.
+    let in_phase = ["body_pitch_acc", "body_az", "seat_az"];
+    let h_in = nl
+        .transmissibility(&in_phase, trolleybus::frf::FrfInput::InPhase, speed, &f)
+        .map_err(CliError::model("29-body transmissibility"))?;
+    let h_anti = nl
+        .transmissibility(
+            &["body_roll_acc"],
+            trolleybus::frf::FrfInput::AntiPhase,
+            speed,
+            &f,
+        )
+        .map_err(CliError::model("29-body transmissibility"))?;
     let plots: [(&str, &str, &str, usize, &str, bool); 4] = [
         (
             "phi",
@@ -994,16 +1026,10 @@ pub fn frf_plots(
         ),
     ];
     for (id, title, unit, coord, channel, anti) in plots {
-        let (li, ni) = if anti {
-            (
-                linear7::RoadInput::AntiPhase,
-                trolleybus::frf::FrfInput::AntiPhase,
-            )
+        let li = if anti {
+            linear7::RoadInput::AntiPhase
         } else {
-            (
-                linear7::RoadInput::InPhase,
-                trolleybus::frf::FrfInput::InPhase,
-            )
+            linear7::RoadInput::InPhase
         };
         let output = if coord < 7 {
             linear7::Output::Coordinate(coord)
@@ -1023,12 +1049,15 @@ pub fn frf_plots(
             // A point output is its displacement: the acceleration is −ω² times it.
             hl.push(if coord < 7 { v.norm() } else { v.norm() * w2 });
         }
-        let h = nl
-            .transmissibility(&[channel], ni, speed, &f)
-            .map_err(CliError::model(format!(
-                "29-body transmissibility of {channel}"
-            )))?;
-        let hn: Vec<f64> = h.h[0]
+        let h = if anti {
+            &h_anti.h[0]
+        } else {
+            match in_phase.iter().position(|c| *c == channel) {
+                Some(i) => &h_in.h[i],
+                None => continue,
+            }
+        };
+        let hn: Vec<f64> = h
             .iter()
             .zip(&f)
             .map(|(v, fk)| {
