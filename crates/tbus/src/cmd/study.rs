@@ -5,7 +5,6 @@ use std::time::Instant;
 
 use crate::cli::{Common, StudyArgs};
 use crate::error::{CliError, Result};
-use crate::history::History;
 use crate::models;
 use crate::report::{self, Modes, Report};
 use crate::scenario::{AxleEvent, Scenario, axle_events};
@@ -168,7 +167,9 @@ pub fn prepare(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Prepared
         }
         v
     };
-    let (lin_names, non_names) = (with(&lin_out), with(&non_out));
+    let (lin_names, mut non_names) = (with(&lin_out), with(&non_out));
+    // report.html's 3D view: every body's pose (poses.csv, at the frames only).
+    non_names.extend(trolleybus::channels::pose_channels(&tb));
     models::check_road(&data, sc, &tb.road_tyres())?;
     crate::checks::memory(sc, crate::checks::STUDY_BYTES_PER_SAMPLE, "the study")?;
     let lin_model = models::linear_model(&params)?;
@@ -477,7 +478,9 @@ fn paper_and(columns: &[String], outputs: &[String]) -> Vec<String> {
         names.extend(
             columns
                 .iter()
-                .filter(|n| !crate::history::STUDY_COLUMNS.contains(&n.as_str()))
+                .filter(|n| {
+                    !crate::history::STUDY_COLUMNS.contains(&n.as_str()) && !crate::html::is_pose(n)
+                })
                 .cloned(),
         );
     } else {
@@ -548,35 +551,92 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         ),
     ];
     let dir = &a.out;
+    let poses = CsvFile::new(
+        "poses.csv",
+        1,
+        prep.non_columns
+            .iter()
+            .filter(|n| crate::html::is_pose(n))
+            .cloned()
+            .collect(),
+        &prep.non_columns,
+    );
     let mut names = svg_names();
     names.extend(["report.json", "report.md", "report.html"].map(String::from));
     names.extend(csvs.iter().map(|f| f.file.to_string()));
+    if !poses.names.is_empty() {
+        names.push(poses.file.to_string());
+    }
     let stage = crate::output::DirStage::begin(dir, &names)?;
     let mut bodies = csvs
         .iter()
         .map(|f| stage.body(f.file))
         .collect::<Result<Vec<_>>>()?;
+    let mut pose_body = if poses.names.is_empty() {
+        None
+    } else {
+        Some(stage.body(poses.file)?)
+    };
+    // report.html's data, gathered as the rows come (bounded: crate::html).
+    let times = sc.times();
+    let (t0, t1) = (
+        times.first().copied().unwrap_or(0.0),
+        times.last().copied().unwrap_or(0.0),
+    );
+    drop(times);
+    let mut page = crate::html::PageRecorder::new(
+        csvs.iter()
+            .map(|f| {
+                let model = if f.model == 0 { "linear" } else { "nonlinear" };
+                crate::html::PageFile::new(f.file, model, &f.names)
+            })
+            .collect(),
+        t0,
+        t1,
+        prep.samples,
+    );
+    page.set_pose_names(&poses.names);
     let mut line = String::new();
     let mut vals = Vec::new();
-    let k = run_prepared(sc, prep, &mut |t, lin, non| {
-        for (f, w) in csvs.iter().zip(bodies.iter_mut()) {
+    let mut k = 0usize;
+    let write = |w: &mut std::io::BufWriter<std::fs::File>, file: &str, line: &str| {
+        std::io::Write::write_all(w, line.as_bytes()).map_err(|source| CliError::Write {
+            path: dir.join(file),
+            source,
+        })
+    };
+    let computed = run_prepared(sc, prep, &mut |t, lin, non| {
+        for (fi, (f, w)) in csvs.iter().zip(bodies.iter_mut()).enumerate() {
             let row = if f.model == 0 { lin } else { non };
             vals.clear();
             vals.extend(f.cols.iter().map(|&j| row[j]));
             line.clear();
             crate::history::push_csv_row(&mut line, t, &vals);
-            std::io::Write::write_all(w, line.as_bytes()).map_err(|source| CliError::Write {
-                path: dir.join(f.file),
-                source,
-            })?;
+            write(w, f.file, &line)?;
+            page.push(fi, t, &vals);
         }
+        if let Some(w) = pose_body.as_mut()
+            && page.is_frame(k)
+        {
+            vals.clear();
+            vals.extend(poses.cols.iter().map(|&j| non[j]));
+            line.clear();
+            crate::history::push_csv_row(&mut line, t, &vals);
+            write(w, poses.file, &line)?;
+            page.push_poses(t, &vals);
+        }
+        k += 1;
         Ok(())
     })?;
+    let k = computed;
     // The provenance (with the integrator's statistics) heads every CSV.
     let comment = crate::provenance::csv_comment();
     for (f, w) in csvs.iter().zip(bodies) {
         let head = comment.clone() + &crate::history::csv_header(&f.names);
         stage.finish_with_head(f.file, w, &head)?;
+    }
+    if let Some(w) = pose_body {
+        stage.finish_with_head(poses.file, w, &crate::history::csv_header(&poses.names))?;
     }
     let r = k.report;
     let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
@@ -584,27 +644,14 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         crate::provenance::attach(&mut json, &p);
     }
     let json = serde_json::to_string_pretty(&json).map_err(CliError::model("report.json"))? + "\n";
-    // report.html from the CSVs just written (read back whole, for now).
     let t0 = Instant::now();
-    let read = |f: &CsvFile| History::read(&stage.path(f.file));
-    let histories = csvs.iter().map(read).collect::<Result<Vec<_>>>()?;
-    let page_files: Vec<crate::html::RunFile<'_>> = csvs
-        .iter()
-        .zip(&histories)
-        .map(|(f, h)| crate::html::RunFile {
-            file: f.file,
-            model: if f.model == 0 { "linear" } else { "nonlinear" },
-            history: h,
-            names: &f.names,
-        })
-        .collect();
+    let report_value: serde_json::Value =
+        serde_json::from_str(&json).map_err(CliError::model("report.json"))?;
+    let data = page.finish();
     let (svgs, page) = rayon::join(
         || figures(&k.reduced[0], &k.reduced[1], &r.scenario.events),
-        || crate::html::study_page_of(&json, &page_files, &k.extras),
+        || crate::html::page(&report_value, &data, &k.extras),
     );
-    let page = page?;
-    drop(page_files);
-    drop(histories);
     let html_s = k.html_s + t0.elapsed().as_secs_f64();
     for (name, svg) in &svgs {
         stage.write(name, svg.as_bytes())?;
