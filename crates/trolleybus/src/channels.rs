@@ -973,6 +973,27 @@ impl Trolleybus {
         names: &[&str],
         sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
     ) -> Result<crate::RunSummary, E> {
+        self.simulate_channel_rows_posed(passage, times, opts, names, 1, sink)
+    }
+
+    /// [`Self::simulate_channel_rows`] with the pose channels
+    /// ([`pose_channels`]) computed only at rows 0, `pose_every`, 2·`pose_every`,
+    /// … (the frames of an animation) and NaN in the rows between: the forward
+    /// kinematics of every body is then paid per frame, not per row.
+    ///
+    /// # Errors
+    /// As [`Self::simulate_channel_rows`].
+    pub fn simulate_channel_rows_posed<E: From<TrolleybusError>>(
+        &self,
+        passage: &road::Passage,
+        times: &[f64],
+        opts: &mbs::ode::Options,
+        names: &[&str],
+        pose_every: usize,
+        sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
+    ) -> Result<crate::RunSummary, E> {
+        let pose_every = pose_every.max(1);
+        let mut row_index = 0usize;
         let sel = select(self.channel_entries(), names, "29-body model")?;
         let model = &self.model;
         let missing = |name: String| TrolleybusError::MissingItem {
@@ -1050,12 +1071,17 @@ impl Trolleybus {
                 kin.vertical(model, q, qd, &qdd, &mut az);
             }
             if need_poses {
-                poses.clear();
-                for f in sys.body_frames(s.y)? {
-                    let (o, a) = (f.origin, bryant_angles(&f.rotation));
-                    poses.push([o[0], o[1], o[2], a[0], a[1], a[2]]);
+                if row_index.is_multiple_of(pose_every) {
+                    poses.clear();
+                    for f in sys.body_frames(s.y)? {
+                        let (o, a) = (f.origin, bryant_angles(&f.rotation));
+                        poses.push([o[0], o[1], o[2], a[0], a[1], a[2]]);
+                    }
+                } else {
+                    poses.iter_mut().for_each(|p| *p = [f64::NAN; 6]);
                 }
             }
+            row_index += 1;
             let out = s.outputs;
             let mut next_point = 0;
             for ((_, quantity), &src) in sel.iter().zip(&sources) {

@@ -129,6 +129,8 @@ pub struct Prepared {
     non_names: Vec<String>,
     /// The output grid's number of samples.
     pub samples: usize,
+    /// Row step of report.html's 3D frames: the poses are computed there only.
+    pub pose_every: usize,
 }
 
 /// A study's results: the report, the SVG series and the page's extras.
@@ -173,6 +175,7 @@ pub fn prepare(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Prepared
     models::check_road(&data, sc, &tb.road_tyres())?;
     crate::checks::memory(sc, crate::checks::STUDY_BYTES_PER_SAMPLE, "the study")?;
     let lin_model = models::linear_model(&params)?;
+    let samples = sc.times().len();
     let (lin_columns, _) =
         trolleybus::channels::seven_columns(&layout, &crate::cmd::outputs::refs(&lin_names))
             .map_err(CliError::model("linear 7-DOF response"))?;
@@ -189,7 +192,11 @@ pub fn prepare(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Prepared
         ride,
         lin_names,
         non_names,
-        samples: sc.times().len(),
+        samples,
+        pose_every: {
+            let t = sc.times();
+            crate::html::frame_step(t[0], t[t.len() - 1], samples)
+        },
     })
 }
 
@@ -230,6 +237,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
         lin_names,
         non_names,
         samples,
+        pose_every,
     } = prep;
     let layout = tb.layout().clone();
     // Each model over the road with its own tyres (the 29-body model has twin
@@ -341,11 +349,12 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
         let (mut current, mut at): (Block, usize) = ((Vec::new(), Vec::new()), 0);
         let (mut a7, mut b7) = ([0.0; 7], [0.0; 7]);
         let non_res = tb
-            .simulate_channel_rows(
+            .simulate_channel_rows_posed(
                 &non_passage,
                 &times,
                 &opts,
                 &crate::cmd::outputs::refs(&non_names),
+                pose_every,
                 |t, row| -> std::result::Result<(), models::StreamError> {
                     if at == current.0.len() {
                         current = rx.recv().map_err(|_| {
