@@ -537,9 +537,7 @@ pub fn write_all_with(
     files: &[(PathBuf, Vec<u8>)],
     streams: Vec<(PathBuf, Writer<'_>)>,
 ) -> Result<()> {
-    // Only the swap is critical (DirStage::publish): an interrupt while the files
-    // are written removes the staging directory and leaves the old set.
-    publish_dir(files, streams)
+    crate::interrupt::critical(|| publish_dir(files, streams))
 }
 
 fn publish_dir(files: &[(PathBuf, Vec<u8>)], streams: Vec<(PathBuf, Writer<'_>)>) -> Result<()> {
@@ -578,6 +576,12 @@ fn publish_dir(files: &[(PathBuf, Vec<u8>)], streams: Vec<(PathBuf, Writer<'_>)>
 /// directory `.DIR.tbus-PID.new` (removed on drop, on an error and on an
 /// interrupt), which [`DirStage::publish`] swaps in for `DIR` whole (module
 /// docs). A study streams its CSVs here as the models compute them.
+///
+/// Whatever creates or removes entries of the staging directory ([`Self::begin`],
+/// [`Self::body`], [`Self::write`], [`Self::finish_with_head`], [`Self::publish`])
+/// must run inside [`crate::interrupt::critical`], so that an interrupt's removal
+/// of the directory never races with it; appending to a body already created need
+/// not (the removal unlinks it whole).
 pub struct DirStage {
     dir: PathBuf,
     /// The staging directory (taken by [`DirStage::publish`]).
@@ -725,8 +729,7 @@ impl DirStage {
         };
         let dir = self.dir.clone();
         sync_dir(staging.path());
-        let swapped =
-            crate::interrupt::critical(|| swap_in(staging.path(), &dir).map_err(werr(&dir)));
+        let swapped = swap_in(staging.path(), &dir).map_err(werr(&dir));
         // `staging` now holds the old set, if any (or, on an error, the new one):
         // removed either way.
         staging.remove();

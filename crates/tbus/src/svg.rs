@@ -477,8 +477,10 @@ mod tests {
         let mut r = Reducer::new(x0, x1);
         t.iter().zip(&v).for_each(|(&a, &b)| r.push(a, b));
         let (rt, rv) = r.finish();
+        // 2·PANEL_W columns (one more for a sample exactly at x1), at most two
+        // points each, and the first and last sample.
         assert!(
-            rt.len() < 2 * 2 * PANEL_W as usize + 2,
+            rt.len() <= 2 * (2 * PANEL_W as usize + 1) + 2,
             "{} points",
             rt.len()
         );

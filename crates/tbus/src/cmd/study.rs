@@ -576,16 +576,21 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
     if !poses.names.is_empty() {
         names.push(poses.file.to_string());
     }
-    let stage = crate::output::DirStage::begin(dir, &names)?;
-    let mut bodies = csvs
-        .iter()
-        .map(|f| stage.body(f.file))
-        .collect::<Result<Vec<_>>>()?;
-    let mut pose_body = if poses.names.is_empty() {
-        None
-    } else {
-        Some(stage.body(poses.file)?)
-    };
+    // Entries of the staging directory are made under the interrupt lock
+    // (output::DirStage); the rows are appended outside it.
+    let (stage, mut bodies, mut pose_body) = crate::interrupt::critical(|| -> Result<_> {
+        let stage = crate::output::DirStage::begin(dir, &names)?;
+        let bodies = csvs
+            .iter()
+            .map(|f| stage.body(f.file))
+            .collect::<Result<Vec<_>>>()?;
+        let pose_body = if poses.names.is_empty() {
+            None
+        } else {
+            Some(stage.body(poses.file)?)
+        };
+        Ok((stage, bodies, pose_body))
+    })?;
     // report.html's data, gathered as the rows come (bounded: crate::html).
     let times = sc.times();
     let (t0, t1) = (
@@ -638,15 +643,6 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         Ok(())
     })?;
     let k = computed;
-    // The provenance (with the integrator's statistics) heads every CSV.
-    let comment = crate::provenance::csv_comment();
-    for (f, w) in csvs.iter().zip(bodies) {
-        let head = comment.clone() + &crate::history::csv_header(&f.names);
-        stage.finish_with_head(f.file, w, &head)?;
-    }
-    if let Some(w) = pose_body {
-        stage.finish_with_head(poses.file, w, &crate::history::csv_header(&poses.names))?;
-    }
     let r = k.report;
     let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
     if let Some(p) = crate::provenance::current() {
@@ -662,13 +658,25 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         || crate::html::page(&report_value, &data, &k.extras),
     );
     let html_s = k.html_s + t0.elapsed().as_secs_f64();
-    for (name, svg) in &svgs {
-        stage.write(name, svg.as_bytes())?;
-    }
-    stage.write("report.json", json.as_bytes())?;
-    stage.write("report.md", report::markdown(&r).as_bytes())?;
-    stage.write("report.html", page.as_bytes())?;
-    stage.publish()?;
+    let markdown = report::markdown(&r);
+    // The provenance (with the integrator's statistics) heads every CSV.
+    let comment = crate::provenance::csv_comment();
+    crate::interrupt::critical(|| -> Result<()> {
+        for (f, w) in csvs.iter().zip(bodies) {
+            let head = comment.clone() + &crate::history::csv_header(&f.names);
+            stage.finish_with_head(f.file, w, &head)?;
+        }
+        if let Some(w) = pose_body {
+            stage.finish_with_head(poses.file, w, &crate::history::csv_header(&poses.names))?;
+        }
+        for (name, svg) in &svgs {
+            stage.write(name, svg.as_bytes())?;
+        }
+        stage.write("report.json", json.as_bytes())?;
+        stage.write("report.md", markdown.as_bytes())?;
+        stage.write("report.html", page.as_bytes())?;
+        stage.publish()
+    })?;
 
     let mut s = format!(
         "study: ŠKODA 21 Tr, {} at {} km/h, {} s at {} Hz (linear {:.3} s, nonlinear {:.3} s)\n",
