@@ -337,12 +337,22 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
                 t0.elapsed().as_secs_f64(),
             )
         });
-        let modes_thread = scope.spawn(|| {
-            rayon::join(
+        // The modes and report.html's scene, FRFs and mode shapes need nothing of
+        // the run: computed beside it, on the core the simulation leaves free.
+        let modes_thread = scope.spawn(|| -> Result<(Modes, crate::html::Extras, f64)> {
+            let (modes_res, shapes) = rayon::join(
                 || models::trolleybus_modes(&tb),
-                // report.html's mode shapes beside the modes (they share nothing).
                 || crate::html::body_modes_on_seven(&tb),
-            )
+            );
+            let mut modes = Modes {
+                linear: models::linear_modes(&lin_model),
+                nonlinear: modes_res?,
+                pairs: Vec::new(),
+            };
+            let t0 = Instant::now();
+            let extras =
+                crate::html::extras(&tb, &lin_model, &passage, &times, &mut modes, shapes?)?;
+            Ok((modes, extras, t0.elapsed().as_secs_f64()))
         });
         let t0 = Instant::now();
         let opts = sc.integrator.for_vehicle();
@@ -417,13 +427,8 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
         &sc.integrator.for_vehicle(),
         &summary.stats,
     );
-    let (modes_res, shapes) = modes_res?;
+    let (modes, extras, html_s) = modes_res??;
     pb.inc(2);
-    let modes = Modes {
-        linear: models::linear_modes(&lin_model),
-        nonlinear: modes_res?,
-        pairs: Vec::new(),
-    };
     crate::checks::stable(&modes.linear, "linear 7-DOF model")?;
     crate::checks::stable(&modes.nonlinear, "29-body model")?;
     pb.inc(1);
@@ -436,9 +441,6 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
     timing.insert("linear_s".to_string(), t_lin);
     timing.insert("nonlinear_s".to_string(), t_non);
     let mut r = pass.report(sc, coverage, events, modes, timing)?;
-    let html_start = Instant::now();
-    let extras = crate::html::extras(&tb, &lin_model, &passage, &times, &mut r.modes, shapes?)?;
-    let html_s = html_start.elapsed().as_secs_f64();
     let [lin_ride, non_ride] = ride_acc;
     for (model, acc) in [("linear", lin_ride), ("nonlinear", non_ride)] {
         let (comfort, loads) = acc.finish()?;
