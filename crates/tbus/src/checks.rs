@@ -230,13 +230,12 @@ fn wavelengths(sc: &Scenario, track: &Track) {
     }
 }
 
-/// Memory `tbus study` holds per output sample (bytes): both models' histories
-/// (the paper's columns and the ride channels, 8 bytes a value) for the report,
-/// the plots and the comfort figures; the 29-body run itself streams its rows
-/// and the CSVs are written row by row. Measured with `/usr/bin/time -f %M
-/// tbus study --t-end 20` and `--t-end 40`: 23.1 MB and 35.7 MB peak, so
-/// 0.63 kB per sample; 0.8 kB leaves margin.
-pub const STUDY_BYTES_PER_SAMPLE: f64 = 0.8e3;
+/// Memory `tbus study` holds per output sample (bytes): the output time grid
+/// only, since both models stream their rows into the CSVs and the bounded
+/// accumulators (`crate::pass`, `html::PageRecorder`). Measured with
+/// `/usr/bin/time -f %M tbus study --t-end T`: 105.9 MB at 80 s, 111.8 MB at
+/// 320 s, so 25 bytes per sample above a bounded ~110 MB; 40 leaves margin.
+pub const STUDY_BYTES_PER_SAMPLE: f64 = 40.0;
 
 /// Memory a 29-body run collected into a history holds per output sample
 /// (bytes): ≈ 30 columns of 8 bytes and the copy of the paper's columns
