@@ -1,4 +1,4 @@
-//! The metrics of [`crate::extremes`], [`crate::rms`], [`crate::difference`] and
+//! The metrics of [`crate::extremes()`], [`crate::rms`], [`crate::difference`] and
 //! [`crate::time_shift`] accumulated sample by sample, in memory independent of the
 //! record length (a time-shift search keeps its lag window, nothing more).
 //!
@@ -10,7 +10,7 @@
 use crate::{CompareError, Difference, Extremes, TimeShift};
 
 /// Running [`Extremes`] (the first sample of a repeated extreme, as
-/// [`crate::extremes`]).
+/// [`crate::extremes()`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ExtremesAcc {
     best: Option<Extremes>,
@@ -44,7 +44,7 @@ impl ExtremesAcc {
     }
 
     /// The extremes so far (an error before the first sample, as
-    /// [`crate::extremes`] of an empty record).
+    /// [`crate::extremes()`] of an empty record).
     pub fn finish(&self) -> Result<Extremes, CompareError> {
         self.best.ok_or(CompareError::TooFewSamples {
             what: "extremes",

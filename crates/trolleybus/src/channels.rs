@@ -621,11 +621,11 @@ fn seven_selection(
     select(entries, names, "7-DOF model")
 }
 
-/// Names and units of the columns of [`seven`] and [`seven_rows`] for the
+/// Names and units of the columns of [`seven()`] and [`seven_rows`] for the
 /// channels `names`.
 ///
 /// # Errors
-/// [`TrolleybusError::UnknownChannel`] as [`seven`].
+/// [`TrolleybusError::UnknownChannel`] as [`seven()`].
 pub fn seven_columns(
     layout: &Layout,
     names: &[&str],
@@ -638,13 +638,13 @@ pub fn seven_columns(
     Ok((cols, units))
 }
 
-/// As [`seven`], each sample handed to `sink` as it is computed (time, row of
+/// As [`seven()`], each sample handed to `sink` as it is computed (time, row of
 /// the columns [`seven_columns`]) instead of collected: memory is bounded by
 /// the 7-DOF response's block, not by `times`. The first error of `sink` ends
 /// the run and is returned.
 ///
 /// # Errors
-/// As [`seven`], and `sink`'s.
+/// As [`seven()`], and `sink`'s.
 pub fn seven_rows<E: From<TrolleybusError>>(
     model: &linear7::Model,
     layout: &Layout,

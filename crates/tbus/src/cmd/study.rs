@@ -207,6 +207,17 @@ type Block = (Vec<f64>, Vec<f64>);
 /// Where [`run_prepared`] hands each sample: time, linear row, nonlinear row.
 pub type RowSink<'a> = dyn FnMut(f64, &[f64], &[f64]) -> Result<()> + 'a;
 
+/// Rows of both models handed to the study's writer thread: times, then the
+/// linear and the nonlinear rows one after the other.
+type RowBlock = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// What the writer thread hands back: the CSV bodies, `poses.csv`'s, the page data.
+type Written = (
+    Vec<std::io::BufWriter<std::fs::File>>,
+    Option<std::io::BufWriter<std::fs::File>>,
+    crate::html::PageRecorder,
+);
+
 /// Rows per block handed between the threads.
 const BLOCK_ROWS: usize = 1024;
 
@@ -612,38 +623,84 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         prep.samples,
     );
     page.set_pose_names(&poses.names);
-    let mut line = String::new();
-    let mut vals = Vec::new();
-    let mut k = 0usize;
-    let write = |w: &mut std::io::BufWriter<std::fs::File>, file: &str, line: &str| {
-        std::io::Write::write_all(w, line.as_bytes()).map_err(|source| CliError::Write {
-            path: dir.join(file),
-            source,
-        })
-    };
-    let computed = run_prepared(sc, prep, &mut |t, lin, non| {
-        for (fi, (f, w)) in csvs.iter().zip(bodies.iter_mut()).enumerate() {
-            let row = if f.model == 0 { lin } else { non };
-            vals.clear();
-            vals.extend(f.cols.iter().map(|&j| row[j]));
-            line.clear();
-            crate::history::push_csv_row(&mut line, t, &vals);
-            write(w, f.file, &line)?;
-            page.push(fi, t, &vals);
-        }
-        if let Some(w) = pose_body.as_mut()
-            && page.is_frame(k)
-        {
-            vals.clear();
-            vals.extend(poses.cols.iter().map(|&j| non[j]));
-            line.clear();
-            crate::history::push_csv_row(&mut line, t, &vals);
-            write(w, poses.file, &line)?;
-            page.push_poses(t, &vals);
-        }
-        k += 1;
-        Ok(())
-    })?;
+    // The rows go in blocks to a writer thread (CSV text, the page's data, the
+    // poses at the frames), so that the simulation's thread only simulates.
+    let (lin_width, non_width) = (prep.lin_columns.len(), prep.non_columns.len());
+    let (tx, rx) = std::sync::mpsc::sync_channel::<RowBlock>(4);
+    let (computed, written) = std::thread::scope(|scope| {
+        let csvs = &csvs;
+        let poses = &poses;
+        let writer = scope.spawn(move || -> Result<Written> {
+            let write = |w: &mut std::io::BufWriter<std::fs::File>, file: &str, line: &str| {
+                std::io::Write::write_all(w, line.as_bytes()).map_err(|source| CliError::Write {
+                    path: dir.join(file),
+                    source,
+                })
+            };
+            let (mut line, mut vals, mut k) = (String::new(), Vec::new(), 0usize);
+            for (ts, lins, nons) in rx {
+                for (i, &t) in ts.iter().enumerate() {
+                    let lin = &lins[i * lin_width..(i + 1) * lin_width];
+                    let non = &nons[i * non_width..(i + 1) * non_width];
+                    for (fi, (f, w)) in csvs.iter().zip(bodies.iter_mut()).enumerate() {
+                        let row = if f.model == 0 { lin } else { non };
+                        vals.clear();
+                        vals.extend(f.cols.iter().map(|&j| row[j]));
+                        line.clear();
+                        crate::history::push_csv_row(&mut line, t, &vals);
+                        write(w, f.file, &line)?;
+                        page.push(fi, t, &vals);
+                    }
+                    if let Some(w) = pose_body.as_mut()
+                        && page.is_frame(k)
+                    {
+                        vals.clear();
+                        vals.extend(poses.cols.iter().map(|&j| non[j]));
+                        line.clear();
+                        crate::history::push_csv_row(&mut line, t, &vals);
+                        write(w, poses.file, &line)?;
+                        page.push_poses(t, &vals);
+                    }
+                    k += 1;
+                }
+            }
+            Ok((bodies, pose_body, page))
+        });
+        let mut block: RowBlock = (Vec::with_capacity(BLOCK_ROWS), Vec::new(), Vec::new());
+        let stopped = || CliError::Model {
+            context: "the study's output".into(),
+            reason: "its writer stopped".into(),
+        };
+        let computed = run_prepared(sc, prep, &mut |t, lin, non| {
+            block.0.push(t);
+            block.1.extend_from_slice(lin);
+            block.2.extend_from_slice(non);
+            if block.0.len() == BLOCK_ROWS {
+                let full = std::mem::replace(
+                    &mut block,
+                    (Vec::with_capacity(BLOCK_ROWS), Vec::new(), Vec::new()),
+                );
+                tx.send(full).map_err(|_| stopped())?;
+            }
+            Ok(())
+        });
+        let flushed = if computed.is_ok() && !block.0.is_empty() {
+            tx.send(block).map_err(|_| stopped())
+        } else {
+            Ok(())
+        };
+        drop(tx);
+        let written = writer.join().unwrap_or_else(|_| {
+            Err(CliError::Model {
+                context: "the study's output".into(),
+                reason: "its writer thread panicked".into(),
+            })
+        });
+        (computed.and_then(|c| flushed.map(|_| c)), written)
+    });
+    // The writer's own error first: the run's is then only that it stopped.
+    let (bodies, pose_body, page) = written?;
+    let computed = computed?;
     let k = computed;
     let r = k.report;
     let mut json = serde_json::to_value(&r).map_err(CliError::model("report.json"))?;
