@@ -1563,36 +1563,6 @@ pub fn record(files: &[RunFile<'_>]) -> PageData {
     rec.finish()
 }
 
-/// `poses.csv` of a study: time (s) and the body pose columns
-/// (`trolleybus::channels::pose_channels`) of `h` at the 3D view's frames
-/// ([`frame_indices`]); `None` if `h` has no pose columns.
-pub fn poses_csv(h: &History) -> Option<String> {
-    let names: Vec<&str> = h
-        .names
-        .iter()
-        .map(String::as_str)
-        .filter(|c| is_pose(c))
-        .collect();
-    if names.is_empty() {
-        return None;
-    }
-    let cols: Vec<&[f64]> = names.iter().map(|c| h.column(c).unwrap_or(&[])).collect();
-    let mut s = String::from("t");
-    for n in &names {
-        s.push(',');
-        s.push_str(n);
-    }
-    s.push('\n');
-    for k in frame_indices(&h.t) {
-        let _ = write!(s, "{}", h.t[k]);
-        for c in &cols {
-            let _ = write!(s, ",{}", c.get(k).copied().unwrap_or(f64::NAN));
-        }
-        s.push('\n');
-    }
-    Some(s)
-}
-
 /// The page for a run: `report` is the run's `report.json` value, `data` what
 /// [`PageRecorder::finish`] gathered, `extras` the 3D scene and mode shapes.
 pub fn page(report: &Value, data: &PageData, extras: &Extras) -> String {

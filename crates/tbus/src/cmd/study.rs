@@ -726,7 +726,8 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
             stage.finish_with_head(f.file, w, &head)?;
         }
         if let Some(w) = pose_body {
-            stage.finish_with_head(poses.file, w, &crate::history::csv_header(&poses.names))?;
+            let head = comment.clone() + &crate::history::csv_header(&poses.names);
+            stage.finish_with_head(poses.file, w, &head)?;
         }
         for (name, svg) in &svgs {
             stage.write(name, svg.as_bytes())?;
