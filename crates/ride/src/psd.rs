@@ -87,74 +87,15 @@ impl Psd {
     }
 }
 
-/// The Welch PSD of record `x` sampled at `fs` (Hz).
+/// The Welch PSD of record `x` sampled at `fs` (Hz): the record through a
+/// [`WelchStream`] (one implementation for whole records and streams).
 pub fn welch(x: &[f64], fs: f64, opts: &WelchOptions) -> Result<Psd, RideError> {
     check_samples("signal", x)?;
-    check_rate(fs)?;
-    let l = opts.segment_len;
-    if l < 2 {
-        return Err(RideError::SegmentTooShort { segment: l });
+    let mut s = WelchStream::new(fs, opts)?;
+    for &v in x {
+        s.push(v);
     }
-    if !(opts.overlap.is_finite() && (0.0..1.0).contains(&opts.overlap)) {
-        return Err(RideError::InvalidOverlap {
-            overlap: opts.overlap,
-        });
-    }
-    if x.len() < l {
-        return Err(RideError::RecordShorterThanSegment {
-            len: x.len(),
-            segment: l,
-        });
-    }
-    let step = (l - (opts.overlap * l as f64).round() as usize).max(1);
-    let averages = (x.len() - l) / step + 1;
-    let w: Vec<f64> = (0..l)
-        .map(|n| 0.5 * (1.0 - (2.0 * PI * n as f64 / l as f64).cos()))
-        .collect();
-    let s1: f64 = w.iter().sum();
-    let s2: f64 = w.iter().map(|v| v * v).sum();
-    let fft = FftPlanner::<f64>::new().plan_fft_forward(l);
-    let nf = l / 2 + 1;
-    let mut acc = vec![0.0; nf];
-    let mut buf = vec![Complex64::new(0.0, 0.0); l];
-    let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
-    for seg in 0..averages {
-        let xs = &x[seg * step..seg * step + l];
-        let mean = match opts.detrend {
-            Detrend::None => 0.0,
-            Detrend::Mean => xs.iter().sum::<f64>() / l as f64,
-        };
-        for ((b, &v), &wn) in buf.iter_mut().zip(xs).zip(&w) {
-            *b = Complex64::new((v - mean) * wn, 0.0);
-        }
-        fft.process_with_scratch(&mut buf, &mut scratch);
-        for (a, b) in acc.iter_mut().zip(&buf) {
-            *a += b.norm_sqr();
-        }
-    }
-    let norm = 1.0 / (fs * s2 * averages as f64);
-    let density = acc
-        .iter()
-        .enumerate()
-        .map(|(k, a)| {
-            let one_sided = if k == 0 || (l.is_multiple_of(2) && k == l / 2) {
-                1.0
-            } else {
-                2.0
-            };
-            one_sided * a * norm
-        })
-        .collect();
-    Ok(Psd {
-        frequency: (0..nf).map(|k| k as f64 * fs / l as f64).collect(),
-        density,
-        window: "hann (periodic)",
-        segment_len: l,
-        step,
-        averages,
-        resolution: fs / l as f64,
-        enbw: fs * s2 / (s1 * s1),
-    })
+    s.finish()
 }
 
 /// [`welch`] fed one sample at a time: memory is one segment (L samples) and

@@ -225,14 +225,59 @@ fn weighted_rms_from_psd_agrees_with_weighting_white_noise_in_time() {
     );
 }
 
+/// Welch's estimate written out directly as the reference: the record sliced
+/// into segments, each Hann-windowed (mean removed if asked) and transformed by
+/// a direct DFT (no FFT), |X_k|² averaged and scaled to a one-sided density.
+fn welch_reference(x: &[f64], fs: f64, opts: &WelchOptions) -> (Vec<f64>, usize) {
+    use std::f64::consts::PI;
+    let l = opts.segment_len;
+    let step = (l - (opts.overlap * l as f64).round() as usize).max(1);
+    let averages = (x.len() - l) / step + 1;
+    let w: Vec<f64> = (0..l)
+        .map(|n| 0.5 * (1.0 - (2.0 * PI * n as f64 / l as f64).cos()))
+        .collect();
+    let s2: f64 = w.iter().map(|v| v * v).sum();
+    let nf = l / 2 + 1;
+    let mut acc = vec![0.0; nf];
+    for seg in 0..averages {
+        let xs = &x[seg * step..seg * step + l];
+        let mean = match opts.detrend {
+            Detrend::None => 0.0,
+            Detrend::Mean => xs.iter().sum::<f64>() / l as f64,
+        };
+        for (k, a) in acc.iter_mut().enumerate() {
+            let (mut re, mut im) = (0.0, 0.0);
+            for (n, (&v, &wn)) in xs.iter().zip(&w).enumerate() {
+                // The angle reduced modulo the period before the trigonometry.
+                let phase = 2.0 * PI * ((k * n) % l) as f64 / l as f64;
+                re += (v - mean) * wn * phase.cos();
+                im -= (v - mean) * wn * phase.sin();
+            }
+            *a += re * re + im * im;
+        }
+    }
+    let norm = 1.0 / (fs * s2 * averages as f64);
+    let density = acc
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let one_sided = if k == 0 || (l % 2 == 0 && k == l / 2) {
+                1.0
+            } else {
+                2.0
+            };
+            one_sided * a * norm
+        })
+        .collect();
+    (density, averages)
+}
+
 #[test]
-fn the_streaming_welch_equals_the_batch_welch() {
-    // WelchStream buffers one segment and transforms it when its last sample
-    // arrives; welch slices the whole record. Both do the same floating-point
-    // operations in the same order, so the results agree to rounding: 1e-12
-    // relative (per bin, against the largest bin) leaves room for a different
-    // summation order in a future FFT plan while any buffering error (a wrong
-    // or shifted segment) changes bins by O(1).
+fn the_streaming_welch_equals_welchs_estimate_written_out() {
+    // `welch` is the stream over a whole record. The reference slices the record
+    // and uses a direct DFT: its rounding grows as L·ε (at most 4096·1.1e-16 ≈
+    // 5e-13 of the largest bin), so 1e-10 of the largest bin leaves margin, while
+    // a wrong or shifted segment changes bins by O(1).
     for (n, l, overlap, detrend) in [
         (10_000, 1024, 0.5, Detrend::Mean),
         (9_001, 1000, 0.25, Detrend::None),
@@ -245,24 +290,28 @@ fn the_streaming_welch_equals_the_batch_welch() {
             overlap,
             detrend,
         };
-        let want = welch(&x, 250.0, &opts).unwrap();
+        let (want, averages) = welch_reference(&x, 250.0, &opts);
         let mut s = ride::WelchStream::new(250.0, &opts).unwrap();
         for &v in &x {
             s.push(v);
         }
         assert_eq!(s.len(), n);
         let got = s.finish().unwrap();
-        assert_eq!(got.averages, want.averages, "n {n}, L {l}");
-        assert_eq!(got.step, want.step);
-        assert_eq!(got.frequency.len(), want.frequency.len());
-        let top = want.density.iter().cloned().fold(0.0, f64::max);
-        for (k, (a, b)) in got.density.iter().zip(&want.density).enumerate() {
-            assert!((a - b).abs() <= 1e-12 * top, "bin {k}: {a} vs {b}");
+        assert_eq!(got.averages, averages, "n {n}, L {l}");
+        assert_eq!(got.density.len(), want.len());
+        let top = want.iter().cloned().fold(0.0, f64::max);
+        for (k, (a, b)) in got.density.iter().zip(&want).enumerate() {
+            assert!((a - b).abs() <= 1e-10 * top, "bin {k}: {a} vs {b}");
         }
-        for (a, b) in got.frequency.iter().zip(&want.frequency) {
-            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0));
+        // The whole-record function is the same computation.
+        let whole = welch(&x, 250.0, &opts).unwrap();
+        for (a, b) in whole.density.iter().zip(&want) {
+            assert!((a - b).abs() <= 1e-10 * top);
         }
-        assert!((got.enbw - want.enbw).abs() <= 1e-12 * want.enbw);
+        for (k, f) in got.frequency.iter().enumerate() {
+            let exact = k as f64 * 250.0 / l as f64;
+            assert!((f - exact).abs() <= 1e-12 * exact.max(1.0));
+        }
     }
 }
 
