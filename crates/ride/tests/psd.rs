@@ -261,7 +261,7 @@ fn welch_reference(x: &[f64], fs: f64, opts: &WelchOptions) -> (Vec<f64>, usize)
         .iter()
         .enumerate()
         .map(|(k, a)| {
-            let one_sided = if k == 0 || (l % 2 == 0 && k == l / 2) {
+            let one_sided = if k == 0 || (l.is_multiple_of(2) && k == l / 2) {
                 1.0
             } else {
                 2.0
