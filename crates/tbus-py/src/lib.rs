@@ -778,28 +778,7 @@ fn excitation<'py>(
     let h = run(py, || {
         let tyres = v.get().params()?.tyres();
         let sc = o.scenario(t.get(), &tyres)?;
-        // As `tbus::cmd::excitation::run`, without the file.
-        let p = sc.passage(tyres)?;
-        let mut names = Vec::new();
-        for t in p.tyres() {
-            names.push(format!("h_{}", t.name));
-        }
-        for t in p.tyres() {
-            names.push(format!("hd_{}", t.name));
-        }
-        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let mut h = History::new(&refs);
-        let n = p.tyres().len();
-        let mut row = vec![0.0; 2 * n];
-        for t in sc.times() {
-            for i in 0..n {
-                let e = p.excitation(i, t);
-                row[i] = e.h;
-                row[n + i] = e.hd;
-            }
-            h.push(t, &row);
-        }
-        Ok(h)
+        tbus::cmd::excitation::history(&sc, tyres)
     })?;
     to_numpy(py, h)
 }

@@ -281,6 +281,17 @@ fn write_new_with(path: &Path, writer: Writer<'_>) -> std::io::Result<()> {
     f.sync_all()
 }
 
+/// Writes the new file `out`: `head`, then the whole of the file `body`, synced.
+fn head_then_body(head: &str, body: &Path, out: &Path) -> std::io::Result<()> {
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(out)?;
+    f.write_all(head.as_bytes())?;
+    std::io::copy(&mut File::open(body)?, &mut f)?;
+    f.sync_all()
+}
+
 /// Syncs a directory so that a rename in it is durable (best effort: not every
 /// platform can open a directory).
 fn sync_dir(dir: &Path) {
@@ -400,16 +411,7 @@ impl StreamFile {
             return Ok(());
         };
         let whole = Temp::new(temp_name(&self.path, "tmp2"));
-        let copied = (|| {
-            let mut f = std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(whole.path())?;
-            f.write_all(head.as_bytes())?;
-            let mut src = File::open(body_tmp.path())?;
-            std::io::copy(&mut src, &mut f)?;
-            f.sync_all()
-        })();
+        let copied = head_then_body(head, body_tmp.path(), whole.path());
         body_tmp.remove();
         if let Err(e) = copied {
             whole.remove();
@@ -702,16 +704,8 @@ impl DirStage {
     ) -> Result<()> {
         let body_path = self.path(&format!("{name}.body"));
         let copied = (|| {
-            let f = body.into_inner().map_err(|e| e.into_error())?;
-            drop(f);
-            let mut out = std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(self.path(name))?;
-            out.write_all(head.as_bytes())?;
-            let mut src = File::open(&body_path)?;
-            std::io::copy(&mut src, &mut out)?;
-            out.sync_all()?;
+            drop(body.into_inner().map_err(|e| e.into_error())?);
+            head_then_body(head, &body_path, &self.path(name))?;
             std::fs::remove_file(&body_path)
         })();
         copied.map_err(self.err(name))

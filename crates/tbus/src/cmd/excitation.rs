@@ -5,8 +5,9 @@ use crate::error::Result;
 use crate::history::History;
 use crate::scenario::Scenario;
 
-/// Columns `h_<tyre>` (m) and `hd_<tyre>` (m/s) for every tyre, after `t` (s).
-pub fn run(sc: &Scenario, tyres: Vec<road::Tyre>, args: &ExcitationArgs) -> Result<String> {
+/// The excitation history: columns `h_<tyre>` (m) and `hd_<tyre>` (m/s) for
+/// every tyre of the passage, after `t` (s), at the scenario's output times.
+pub fn history(sc: &Scenario, tyres: Vec<road::Tyre>) -> Result<History> {
     let p = sc.passage(tyres)?;
     let mut names = Vec::new();
     for t in p.tyres() {
@@ -27,6 +28,13 @@ pub fn run(sc: &Scenario, tyres: Vec<road::Tyre>, args: &ExcitationArgs) -> Resu
         }
         h.push(t, &row);
     }
+    Ok(h)
+}
+
+/// `tbus excitation`: [`history`] written to `--out`.
+pub fn run(sc: &Scenario, tyres: Vec<road::Tyre>, args: &ExcitationArgs) -> Result<String> {
+    let n = tyres.len();
+    let h = history(sc, tyres)?;
     crate::output::write_atomic(&args.out, h.to_csv().as_bytes())?;
     Ok(format!(
         "excitation of {n} tyres, {} samples at {} Hz over {} s, {} km/h on {}: wrote {}",
