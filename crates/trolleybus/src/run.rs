@@ -326,12 +326,15 @@ impl Trolleybus {
             .collect())
     }
 
-    /// [φ, θ, z, z1, z2, z3, φ3] absolute (not yet relative to equilibrium).
-    pub(crate) fn paper_outputs(
-        &self,
-        sys: &mut System,
-        y: &[f64],
-    ) -> Result<[f64; 7], TrolleybusError> {
+    /// The paper's coordinates [φ, θ, z, z1, z2, z3, φ3] of state `y` (rad, m),
+    /// absolute (not yet relative to equilibrium): the car body's roll and pitch
+    /// joint coordinates, the heights of the sprung CoG, of the front wheel
+    /// centres and of the rear axle centre, and the rear axle's roll from its two
+    /// roll markers.
+    ///
+    /// # Errors
+    /// The system's, for a state of the wrong length.
+    pub fn paper_outputs(&self, sys: &mut System, y: &[f64]) -> Result<[f64; 7], TrolleybusError> {
         let rx = self.model.coordinate_index("car_body", 3).unwrap_or(0);
         let ry = self.model.coordinate_index("car_body", 4).unwrap_or(0);
         let p = sys.marker_positions(

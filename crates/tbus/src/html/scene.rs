@@ -336,33 +336,6 @@ pub fn scene(
     }))
 }
 
-/// The paper's seven coordinates [φ, θ, z, z1, z2, z3, φ3] of the 29-body model as
-/// functions of its joint coordinates, as `trolleybus` defines them (car-body roll
-/// and pitch joint coordinates; heights of the sprung CoG, of the front wheel
-/// centres and of the rear axle centre; the rear axle's roll from its two roll
-/// markers).
-fn seven_of(
-    sys: &mut mbs::System,
-    rx: usize,
-    ry: usize,
-    y: &[f64],
-) -> std::result::Result<[f64; 7], mbs::MbsError> {
-    let p = sys.marker_positions(
-        &[
-            ("car_body", Some("sprung_cog")),
-            ("front_wheel_left", Some("centre")),
-            ("front_wheel_right", Some("centre")),
-            ("rear_axle", Some("centre")),
-            ("rear_axle", Some("roll.left")),
-            ("rear_axle", Some("roll.right")),
-        ],
-        y,
-    )?;
-    let (l, r) = (p[4], p[5]);
-    let phi3 = (l[2] - r[2]).atan2(l[1] - r[1]);
-    Ok([y[rx], y[ry], p[0][2], p[1][2], p[2][2], p[3][2], phi3])
-}
-
 /// A mode with its shape over the seven coordinates (rad, m; complex as
 /// `[re, im]`, largest weighted component 1).
 #[derive(Debug, Clone)]
@@ -431,7 +404,7 @@ pub(super) fn mode_poses(
 /// The 29-body model's damped modes about static equilibrium (free spins, i.e.
 /// coordinates without stiffness or damping, left out; rigid-body modes below
 /// 1e-3 Hz left out, as `trolleybus::Trolleybus::modes` does), each projected
-/// onto the seven coordinates by the Jacobian of `seven_of` (central
+/// onto the seven coordinates by the Jacobian of `Trolleybus::paper_outputs` (central
 /// differences, step 1e-6 m or rad: truncation ~1e-12, rounding ~1e-10).
 pub fn body_modes_on_seven(tb: &trolleybus::Trolleybus) -> Result<Vec<SevenShape>> {
     let err = |e: mbs::MbsError| CliError::Model {
@@ -468,17 +441,19 @@ pub fn body_modes_on_seven(tb: &trolleybus::Trolleybus) -> Result<Vec<SevenShape
         k: sub(&lin.k),
     };
     let modal = mbs::modal_analysis(&reduced).map_err(err)?;
-    let rx = model.coordinate_index("car_body", 3).unwrap_or(0);
-    let ry = model.coordinate_index("car_body", 4).unwrap_or(0);
+    let terr = |e: trolleybus::TrolleybusError| CliError::Model {
+        context: "29-body mode shapes".into(),
+        reason: e.to_string(),
+    };
     let mut y = tb.equilibrium_state();
     let h = 1e-6;
     let mut jac = vec![[0.0; 7]; keep.len()];
     for (c, &k) in keep.iter().enumerate() {
         let x = y[k];
         y[k] = x + h;
-        let a = seven_of(&mut sys, rx, ry, &y).map_err(err)?;
+        let a = tb.paper_outputs(&mut sys, &y).map_err(terr)?;
         y[k] = x - h;
-        let b = seven_of(&mut sys, rx, ry, &y).map_err(err)?;
+        let b = tb.paper_outputs(&mut sys, &y).map_err(terr)?;
         y[k] = x;
         for i in 0..7 {
             jac[c][i] = (a[i] - b[i]) / (2.0 * h);
