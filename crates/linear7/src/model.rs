@@ -110,7 +110,7 @@ impl Model {
         let (quadratics, index) = roots::quadratic_factors(&s, rho, &vals)?;
         let determinants = Determinants::new(&s, rho);
         let (root_separation, _, _) = roots::min_separation(&quadratics);
-        let modal_residues = residues::modal_route(&matrices, &quadratics, &vecs, &index)?;
+        let modal_residues = residues::modal_route(&matrices, &quadratics, &vals, &vecs, &index)?;
         // Repeated or nearly repeated roots: the paper's formulas divide by the root
         // separation (round-off ε/separation; a singular (13) when exact), the modal
         // route does not. Then the modal residues serve for everything.

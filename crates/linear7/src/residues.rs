@@ -24,10 +24,13 @@
 //! interpolated polynomial) this is accurate to round-off; it is what the response uses.
 //!
 //! # Modal route
-//! M, B, K are symmetric, so at a simple root λ the left and right null vectors of
-//! `P(λ) = Mλ² + Bλ + K` coincide: with v the q-part of the state-matrix eigenvector,
-//! `Res_λ P⁻¹ = v vᵀ / (vᵀ P'(λ) v)`, `P' = 2λM + B`. Then `Res_λ (S⁻¹)_ji = Res_λ P⁻¹_ji m_ii`
-//! and a pair gives `K = R_a + R_b`, `L = −(R_a s_b + R_b s_a)`.
+//! With the state matrix A = [[0, I], [−M⁻¹K, −M⁻¹B]] = X Λ X⁻¹, `(sI − A)⁻¹`'s
+//! upper-right block is `P(s)⁻¹ M`, so the residue at root λ_k is
+//! `Res_k P⁻¹ = x_k y_k M⁻¹` (x_k: position half of column k of X; y_k: velocity half of
+//! row k of X⁻¹). Then `Res_λ (S⁻¹)_ji = Res_λ P⁻¹_ji m_ii` and a pair gives
+//! `K = R_a + R_b`, `L = −(R_a s_b + R_b s_a)`. At a simple root this equals the
+//! symmetric `v vᵀ / (vᵀ P'(λ) v)`, `P' = 2λM + B`; the dual basis is what keeps close
+//! and repeated roots accurate (see [`modal_route`]).
 
 use crate::Linear7Error;
 use crate::assemble::{Matrices, N};
@@ -206,29 +209,42 @@ pub fn analytic_route(smat: &SMatrix, rho: f64, lead: f64, quads: &[Quadratic]) 
     }
 }
 
-/// Roots closer than this (relative) have their vectors made mutually orthogonal in
-/// the form of [`modal_route`]: for distinct roots it removes the mixing ε/gap that the
-/// eigensolver leaves between close modes (measured on the two-quarter-car vehicle:
-/// residues to ≤ 1e-10 of the largest entry of S⁻¹ for separations 1e-15 … 1e-4,
-/// against 4e-8 at 1e-6 without; with overdamped clusters up to 3.5e-9 at ≈ 3e-8).
+/// Defect check only: roots closer than this (relative) have their vectors made
+/// mutually orthogonal in the form that separates distinct roots before `vᵀP'(λ)v` is
+/// tested (a second vector of a defective root has no component of its own left).
 const ORTHOGONALISE_WITHIN: f64 = 1e-2;
-/// Roots with a neighbour closer than this (relative) get their vector refined by
-/// inverse iteration first (the eigensolver's is meaningless there; at larger gaps
-/// the orthogonalisation alone does better).
+/// Defect check only: roots with a neighbour closer than this (relative) get their
+/// vector refined by inverse iteration on P first.
 const INVERSE_ITERATION_BELOW: f64 = 1e-8;
 
-/// The modal route from the state-matrix eigenvectors. `index[k]` = (quadratic, root)
-/// of eigenpair k, as returned by [`crate::roots::quadratic_factors`].
+/// The modal route from the state-matrix eigenvectors. `vals[k]`, `vecs[k]`: eigenpair
+/// k from [`crate::roots::eigen`]; `index[k]` = (quadratic, root) of eigenpair k, as
+/// returned by [`crate::roots::quadratic_factors`].
 ///
-/// Repeated roots: two eigenvectors a, b of the same (or a close) root are made
-/// orthogonal in the form that separates distinct roots, `v_aᵀ((λ_a + λ_b)M + B)v_b = 0` (exact for any
-/// two eigenvectors of distinct roots, by the symmetry of M, B, K), so that each keeps
-/// the residue `v vᵀ/(vᵀP'(λ)v)` and the two add up to the full residue of the
-/// eigenspace: exact for a semisimple repeated root. A root whose orthogonalised
-/// vector has `vᵀP'(λ)v ≈ 0` is defective ([`Linear7Error::DefectiveRoot`]).
+/// The residues are `Res_k P⁻¹ = x_k y_k M⁻¹` from the full eigenvector basis
+/// X = (x_k) and the rows y_k of X⁻¹ (velocity half), not from each vector alone: the
+/// eigensolver mixes the vectors of close roots by ≈ ε‖A‖/gap, and with the dual basis
+/// that mixing cancels in every sum over the cluster (X Λ X⁻¹ stays A to round-off),
+/// where a per-vector normalisation `v vᵀ/(vᵀP'(λ)v)` kept it (up to 4e-8 of S⁻¹ at
+/// separations 1e-9 … 1e-6). Before that:
+/// * every vector with a neighbour closer than [`crate::roots::MODAL_SWITCH`] is refined
+///   by inverse iteration on the state matrix (faer's vectors of a close pair are
+///   computed with a division by the root difference and their residual
+///   ‖Ax − λx‖ reaches 1e-5 of ‖x‖ at separations ≈ 1e-11);
+/// * a real root gets a real vector (phase of its largest component removed, real
+///   part), so that its residue is real on its own;
+/// * roots closer than 1e-12 (relative, numerically one repeated root) get an
+///   orthonormal basis of the span of their vectors (real for real roots), refined by
+///   subspace iteration, since the eigensolver's vectors there may be nearly parallel.
+///
+/// A root whose vector, made orthogonal to the vectors of the same (or a close) root in
+/// the form `v_aᵀ((λ_a + λ_b)M + B)v_b`, has `vᵀP'(λ)v ≈ 0` is defective
+/// ([`Linear7Error::DefectiveRoot`]): a Jordan chain, which partial fractions with
+/// simple poles cannot represent.
 pub fn modal_route(
     mats: &Matrices,
     quads: &[Quadratic],
+    vals: &[C],
     vecs: &[Vec<C>],
     index: &[(usize, usize)],
 ) -> Result<Residues, Linear7Error> {
@@ -246,6 +262,7 @@ pub fn modal_route(
     };
     let norm_m = mats.m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
     let norm_b = mats.b.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    let dual = DualBasis::new(mats, quads, vals, vecs, index);
     // The eigenvectors the residues use, with their roots: (quad, root, λ, v).
     let mut done: Vec<(usize, usize, C, Vec<C>)> = Vec::new();
     for (k, &(q, root)) in index.iter().enumerate() {
@@ -307,11 +324,7 @@ pub fn modal_route(
                 pivot,
             });
         }
-        for j in 0..N {
-            for i in 0..N {
-                res[q][root][j * N + i] = v[j] * v[i] / den * mats.m[i][i];
-            }
-        }
+        dual.residue(q, lam, &mut res[q][root]);
         done.push((q, root, lam, v));
     }
     let mut kv = vec![0.0; N * N * nq];
@@ -336,6 +349,235 @@ pub fn modal_route(
         division_remainder: 0.0,
         condition: f64::NAN,
     })
+}
+
+/// Residues of P⁻¹ from the full eigenvector basis X of the state matrix and its
+/// inverse Y = X⁻¹: `Res_k P⁻¹ = X[..7, k] · Y[k, 7..] · M⁻¹`.
+struct DualBasis {
+    /// Eigenvector columns, `x[k]` the 14-vector of eigenpair k.
+    x: Vec<Vec<C>>,
+    /// Rows of Y·[0; M⁻¹] restricted to the inputs: `w[k][i]` = Σ_l Y[k, 7 + l] M⁻¹[l, i].
+    w: Vec<[C; N]>,
+    /// The quadratic factor each eigenpair belongs to.
+    owner: Vec<usize>,
+    m_diag: [f64; N],
+}
+
+impl DualBasis {
+    fn new(
+        mats: &Matrices,
+        quads: &[Quadratic],
+        vals: &[C],
+        vecs: &[Vec<C>],
+        index: &[(usize, usize)],
+    ) -> DualBasis {
+        let n2 = 2 * N;
+        let a = crate::roots::state_matrix(mats);
+        let mut vecs = vecs.to_vec();
+        let real: Vec<bool> = index.iter().map(|&(q, _)| quads[q].overdamped()).collect();
+        // A real root's value is the real part (as in the quadratic factors).
+        let vals: Vec<C> = vals
+            .iter()
+            .zip(&real)
+            .map(|(&l, &r)| if r { C::new(l.re, 0.0) } else { l })
+            .collect();
+        let gap_of = |k: usize| {
+            vals.iter()
+                .enumerate()
+                .filter(|&(j, _)| j != k)
+                .map(|(_, &l)| (l - vals[k]).norm() / vals[k].norm())
+                .fold(f64::INFINITY, f64::min)
+        };
+
+        for (k, v) in vecs.iter_mut().enumerate() {
+            let gap = gap_of(k);
+            if gap < crate::roots::MODAL_SWITCH {
+                refine(&a, vals[k], gap, v);
+            }
+        }
+        // Real roots get real vectors, so that each real root's residue is real on its
+        // own (not only summed over a repeated root's eigenspace). Roots closer than
+        // NUMERICALLY_REPEATED cannot be told apart (their vectors are any basis of the
+        // eigenspace): they get a real orthonormal basis of the span of their vectors'
+        // real and imaginary parts. Any other real root's vector is an eigenvector up
+        // to a phase: the phase that makes its largest component real, then the real part.
+        let mut done = vec![false; vals.len()];
+        for k in 0..vals.len() {
+            if done[k] {
+                continue;
+            }
+            let cluster: Vec<usize> = (0..vals.len())
+                .filter(|&j| {
+                    real[j] == real[k]
+                        && (vals[j] - vals[k]).norm() <= NUMERICALLY_REPEATED * vals[k].norm()
+                })
+                .collect();
+            cluster.iter().for_each(|&j| done[j] = true);
+            if cluster.len() == 1 && !real[k] {
+                continue;
+            }
+            if cluster.len() == 1 {
+                let v = &mut vecs[k];
+                let big = v
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                    .unwrap_or(C::new(1.0, 0.0));
+                let phase = big.conj() / big.norm();
+                v.iter_mut().for_each(|x| *x = C::new((*x * phase).re, 0.0));
+                continue;
+            }
+            let mut cand: Vec<Vec<C>> = Vec::new();
+            for &j in &cluster {
+                if real[k] {
+                    let big = vecs[j]
+                        .iter()
+                        .copied()
+                        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                        .unwrap_or(C::new(1.0, 0.0));
+                    let phase = big.conj() / big.norm();
+                    cand.push(
+                        vecs[j]
+                            .iter()
+                            .map(|x| C::new((x * phase).re, 0.0))
+                            .collect(),
+                    );
+                    cand.push(
+                        vecs[j]
+                            .iter()
+                            .map(|x| C::new((x * phase).im, 0.0))
+                            .collect(),
+                    );
+                } else {
+                    cand.push(vecs[j].clone());
+                }
+            }
+            let mut basis = orthonormal(cand, cluster.len());
+            if cluster.len() > 1 {
+                // The eigensolver's vectors of a repeated root may be nearly parallel:
+                // subspace iteration (inverse iteration on each, re-orthonormalised)
+                // makes the basis span the eigenspace to round-off.
+                for _ in 0..2 {
+                    for b in &mut basis {
+                        refine(&a, vals[k], 1e-5, b);
+                    }
+                    basis = orthonormal(basis, cluster.len());
+                }
+            }
+            for (&j, b) in cluster.iter().zip(basis) {
+                vecs[j] = b;
+            }
+        }
+        let mut xm = vec![C::new(0.0, 0.0); n2 * n2];
+        for (k, v) in vecs.iter().enumerate() {
+            for i in 0..n2 {
+                xm[i * n2 + k] = v[i];
+            }
+        }
+        let y = Lu::new(xm, n2).inverse();
+        let flat: Vec<f64> = mats.m.iter().flatten().copied().collect();
+        let minv = Lu::new(flat, N).inverse();
+        let w = (0..n2)
+            .map(|k| {
+                std::array::from_fn(|i| {
+                    (0..N)
+                        .map(|l| y[k * n2 + N + l] * minv[l * N + i])
+                        .sum::<C>()
+                })
+            })
+            .collect();
+        DualBasis {
+            x: vecs,
+            w,
+            owner: index.iter().map(|&(q, _)| q).collect(),
+            m_diag: std::array::from_fn(|i| mats.m[i][i]),
+        }
+    }
+
+    /// The residue of (S⁻¹) at root `lam` of quadratic `q`, from the eigenpair of that
+    /// quadratic whose vector belongs to `lam` (not to its conjugate: the pairing of a
+    /// close cluster's upper and lower roots into factors may cross).
+    fn residue(&self, q: usize, lam: C, out: &mut [C]) {
+        let mut best = (f64::INFINITY, 0);
+        for (k, &o) in self.owner.iter().enumerate() {
+            if o != q {
+                continue;
+            }
+            // The eigenvalue x_k belongs to: velocity half = λ × position half.
+            let (mut num, mut den) = (C::new(0.0, 0.0), 0.0);
+            for i in 0..N {
+                num += self.x[k][N + i] * self.x[k][i].conj();
+                den += self.x[k][i].norm_sqr();
+            }
+            let d = (num / den - lam).norm();
+            if d < best.0 {
+                best = (d, k);
+            }
+        }
+        let k = best.1;
+        for j in 0..N {
+            for i in 0..N {
+                out[j * N + i] = self.x[k][j] * self.w[k][i] * self.m_diag[i];
+            }
+        }
+    }
+}
+
+/// Relative distance below which two roots count as one repeated root: the order of
+/// the eigenvalues' own round-off ε‖A‖/|λ| (1e-13 … 5e-13 for the reference sets).
+const NUMERICALLY_REPEATED: f64 = 1e-12;
+
+/// The first `m` vectors of a pivoted Gram–Schmidt orthonormalisation of `cand`
+/// (each step takes the remaining candidate of largest norm).
+fn orthonormal(mut cand: Vec<Vec<C>>, m: usize) -> Vec<Vec<C>> {
+    let norm2 = |v: &[C]| v.iter().map(|x| x.norm_sqr()).sum::<f64>();
+    let mut out = Vec::with_capacity(m);
+    while out.len() < m && !cand.is_empty() {
+        let best = (0..cand.len())
+            .max_by(|&a, &b| norm2(&cand[a]).total_cmp(&norm2(&cand[b])))
+            .unwrap_or(0);
+        let mut b = cand.swap_remove(best);
+        let nb = norm2(&b).sqrt();
+        if nb > 0.0 {
+            b.iter_mut().for_each(|x| *x /= nb);
+        }
+        for c in &mut cand {
+            let d: C = b.iter().zip(c.iter()).map(|(x, y)| x.conj() * y).sum();
+            c.iter_mut().zip(&b).for_each(|(x, y)| *x -= d * y);
+        }
+        out.push(b);
+    }
+    out
+}
+
+/// Three steps of inverse iteration on the state matrix, x ← (A − σI)⁻¹x normalised,
+/// σ = λ(1 + max(1e-3·gap, 1e-13)·e^{iπ/4}) (real for a real root).
+fn refine(a: &[f64], lam: C, gap: f64, x: &mut [C]) {
+    let n2 = 2 * N;
+    let dir = if lam.im == 0.0 {
+        C::new(1.0, 0.0)
+    } else {
+        C::new(0.5f64.sqrt(), 0.5f64.sqrt())
+    };
+    let shift = lam * (1.0 + (1e-3 * gap).max(1e-13) * dir);
+    let mut m: Vec<C> = a.iter().map(|&v| C::new(v, 0.0)).collect();
+    for i in 0..n2 {
+        m[i * n2 + i] -= shift;
+    }
+    let lu = Lu::new(m, n2);
+    if lu.pivot_ratio == 0.0 {
+        return;
+    }
+    for _ in 0..3 {
+        lu.solve(x);
+        let n = x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+        if !(n > 0.0 && n.is_finite()) {
+            return;
+        }
+        for v in x.iter_mut() {
+            *v /= n;
+        }
+    }
 }
 
 /// Three steps of inverse iteration v ← P(λ + δ)⁻¹ v, normalised, with the shift

@@ -400,15 +400,17 @@ fn a_reused_response_buffer_gives_the_fresh_result() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
-    /// OPEN (issue #11 finding, not fixed): near-repeated but distinct roots, separations
-    /// ≈ 1e-9 … 1e-6, with the modal route. Exactly repeated roots (separation at
-    /// round-off) and separations ≥ 1e-5 pass at 1e-10; in between the residues of a
-    /// cluster come out mixed (its eigenvectors carry the eigensolver's ε‖A‖/gap of each
-    /// other; inverse iteration and the P'-orthogonalisation reduce but do not remove
-    /// it): measured up to ≈ 5e-8 of the largest entry of S⁻¹, rank-one residual up
-    /// to ≈ 1e-8. Run with `cargo test -p linear7 --release -- --ignored`.
+    /// OPEN (issue #11): near-repeated but distinct roots, separations ≈ 1e-14 … 0.1,
+    /// with the modal route. The residues now come from the full eigenvector basis and
+    /// its inverse (see `residues::modal_route`), which removed the mixing of close
+    /// modes: the fixed sweep of this family in `tests/repeated_roots.rs` is within
+    /// 5.0e-11 (it was 3.7e-8). Random draws still find cases with several near pairs at
+    /// once (separations 6e-6 … 4e-4, dampers ×4) at up to 3.4e-9 of the largest entry
+    /// of S⁻¹ (3.3e-8 before); more inverse-iteration steps do not change it, so the
+    /// loss is elsewhere (not yet found). Run with
+    /// `cargo test -p linear7 --release -- --ignored`.
     #[test]
-    #[ignore = "open: near-repeated roots lose accuracy (see the comment)"]
+    #[ignore = "open: several simultaneous near pairs lose accuracy (see the comment)"]
     fn near_repeated_roots_partial_fractions_equal_the_direct_inverse(p in near_repeated()) {
         let model = Model::new(&p).unwrap();
         prop_assert!(model.diagnostics.rank1_residual <= 1e-9, "{:?}", model.diagnostics);

@@ -117,10 +117,65 @@ fn a_defective_root_is_refused_naming_the_mode() {
     let rho = linear7::determinant::geometric_mean_scale(&mats).unwrap();
     let (vals, vecs) = roots::eigen(&mats).unwrap();
     let (quads, index) = roots::quadratic_factors(&s, rho, &vals).unwrap();
-    let err = residues::modal_route(&mats, &quads, &vecs, &index).unwrap_err();
+    let err = residues::modal_route(&mats, &quads, &vals, &vecs, &index).unwrap_err();
     assert!(matches!(err, Linear7Error::DefectiveRoot { .. }), "{err:?}");
     let msg = err.to_string();
     println!("{msg}");
     assert!(msg.contains("defective") && msg.contains("mode"), "{msg}");
     assert!(!msg.contains('\n'));
+}
+
+/// A fixed sweep of the near-repeated family (the property test's generator on a
+/// grid): Iy perturbed by ±10^x, x = −14 … −1 in steps of 0.5, dampers ×0.5 and ×4
+/// (the latter with overdamped, exactly or nearly repeated real roots), tyres ×0.7
+/// and ×1.4. The partial fractions Σ (K s + L)/(s² + p s + r) against S(s)⁻¹ by LU at
+/// five points around the roots, relative to the largest entry: 1e-10 (measured
+/// worst over this family 5.0e-11; a direct 7×7 LU inverse is accurate to ≈ 1e-14
+/// there), and every residue matrix rank one to 1e-9.
+#[test]
+fn near_repeated_sweep_partial_fractions_equal_the_direct_inverse() {
+    use linear7::linalg::Lu;
+    use num_complex::Complex64 as C;
+    let points = [
+        C::new(0.7, 2.0),
+        C::new(-1.0, 15.0),
+        C::new(5.0, -40.0),
+        C::new(-3.0, 90.0),
+        C::new(20.0, 0.0),
+    ];
+    let mut worst = 0.0f64;
+    for b in [0.5, 4.0] {
+        for kt in [0.7, 1.4] {
+            for e in 0..=26 {
+                for sign in [1.0, -1.0] {
+                    let x = -14.0 + 0.5 * f64::from(e);
+                    let mut p = repeated(1.0 + sign * 10f64.powf(x));
+                    for d in p.front_dampers.iter_mut().chain(p.rear_dampers.iter_mut()) {
+                        d.b *= b;
+                    }
+                    for t in p.front_tyres.iter_mut().chain(p.rear_tyres.iter_mut()) {
+                        t.k *= kt;
+                    }
+                    let model = Model::new(&p).unwrap();
+                    assert!(
+                        model.diagnostics.rank1_residual <= 1e-9,
+                        "b ×{b}, kt ×{kt}, Iy·(1 {sign:+} 1e{x}): {:?}",
+                        model.diagnostics
+                    );
+                    for s in points {
+                        let inv = Lu::new(model.s.eval(s), 7).inverse();
+                        let scale = inv.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                        for ji in 0..49 {
+                            let pf = model.residues.eval(&model.quadratics, ji / 7, ji % 7, s);
+                            worst = worst.max((pf - inv[ji]).norm() / scale);
+                        }
+                    }
+                    assert!(
+                        worst <= 1e-10,
+                        "b ×{b}, kt ×{kt}, Iy·(1 {sign:+} 1e{x}): {worst:e}"
+                    );
+                }
+            }
+        }
+    }
 }
