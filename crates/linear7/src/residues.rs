@@ -227,10 +227,10 @@ const INVERSE_ITERATION_BELOW: f64 = 1e-8;
 /// that mixing cancels in every sum over the cluster (X Λ X⁻¹ stays A to round-off),
 /// where a per-vector normalisation `v vᵀ/(vᵀP'(λ)v)` kept it (up to 4e-8 of S⁻¹ at
 /// separations 1e-9 … 1e-6). Before that:
-/// * every vector with a neighbour closer than [`crate::roots::MODAL_SWITCH`] is refined
-///   by inverse iteration on the state matrix (faer's vectors of a close pair are
-///   computed with a division by the root difference and their residual
-///   ‖Ax − λx‖ reaches 1e-5 of ‖x‖ at separations ≈ 1e-11);
+/// * every vector with a neighbour closer than [`crate::roots::MODAL_SWITCH`] is replaced
+///   by the vector of smallest residual ‖Ax − λx‖ for its λ (faer's vectors of a close
+///   pair are computed with a division by the root difference; their residual reaches
+///   1e-5 of ‖x‖ at separations ≈ 1e-11);
 /// * a real root gets a real vector (phase of its largest component removed, real
 ///   part), so that its residue is real on its own;
 /// * roots closer than 1e-12 (relative, numerically one repeated root) get an
@@ -390,9 +390,16 @@ impl DualBasis {
         };
 
         for (k, v) in vecs.iter_mut().enumerate() {
-            let gap = gap_of(k);
-            if gap < crate::roots::MODAL_SWITCH {
-                refine(&a, vals[k], gap, v);
+            // A close root's vector is computed by the eigensolver with a division by
+            // the root difference (residual ‖Ax − λx‖ up to 1e-5 of ‖A‖‖x‖ at gaps ≈
+            // 1e-11). It is replaced by the vector of smallest residual for the same λ
+            // (the smallest right singular vector of A − λI), so that each pair (λ, x)
+            // stays consistent at round-off: plain inverse iteration would converge to
+            // the exact root's eigenvector, and a close pair's λ may differ from the
+            // exact root by κ·ε‖A‖ (4e-10 measured at gaps ≈ 4e-4), which the
+            // quadratic factors' pole keeps.
+            if gap_of(k) < crate::roots::MODAL_SWITCH {
+                refine(&a, vals[k], 1e-15, true, v);
             }
         }
         // Real roots get real vectors, so that each real root's residue is real on its
@@ -459,7 +466,7 @@ impl DualBasis {
                 // makes the basis span the eigenspace to round-off.
                 for _ in 0..2 {
                     for b in &mut basis {
-                        refine(&a, vals[k], 1e-5, b);
+                        refine(&a, vals[k], 1e-8, false, b);
                     }
                     basis = orthonormal(basis, cluster.len());
                 }
@@ -550,25 +557,39 @@ fn orthonormal(mut cand: Vec<Vec<C>>, m: usize) -> Vec<Vec<C>> {
     out
 }
 
-/// Three steps of inverse iteration on the state matrix, x ← (A − σI)⁻¹x normalised,
-/// σ = λ(1 + max(1e-3·gap, 1e-13)·e^{iπ/4}) (real for a real root).
-fn refine(a: &[f64], lam: C, gap: f64, x: &mut [C]) {
+/// Three steps of inverse iteration on the state matrix with the shift
+/// σ = λ(1 + offset·e^{iπ/4}) (real for a real root), normalised each step:
+/// * `singular`: x ← ((A − σI)ᴴ(A − σI))⁻¹x, which converges to the smallest right
+///   singular vector of A − σI, the vector of smallest residual for λ (with `offset`
+///   at round-off);
+/// * otherwise x ← (A − σI)⁻¹x, which converges to the eigenvectors of the roots
+///   nearest σ (with `offset` = 1e-8, a repeated root's eigenspace, by a
+///   well-conditioned solve).
+fn refine(a: &[f64], lam: C, offset: f64, singular: bool, x: &mut [C]) {
     let n2 = 2 * N;
     let dir = if lam.im == 0.0 {
         C::new(1.0, 0.0)
     } else {
         C::new(0.5f64.sqrt(), 0.5f64.sqrt())
     };
-    let shift = lam * (1.0 + (1e-3 * gap).max(1e-13) * dir);
+    let shift = lam * (1.0 + offset * dir);
     let mut m: Vec<C> = a.iter().map(|&v| C::new(v, 0.0)).collect();
     for i in 0..n2 {
         m[i * n2 + i] -= shift;
     }
+    // The adjoint (A − σI)ᴴ, for the smallest-singular-vector iteration.
+    let mh: Vec<C> = (0..n2 * n2)
+        .map(|ij| m[(ij % n2) * n2 + ij / n2].conj())
+        .collect();
     let lu = Lu::new(m, n2);
-    if lu.pivot_ratio == 0.0 {
+    let luh = Lu::new(mh, n2);
+    if lu.pivot_ratio == 0.0 || luh.pivot_ratio == 0.0 {
         return;
     }
     for _ in 0..3 {
+        if singular {
+            luh.solve(x);
+        }
         lu.solve(x);
         let n = x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
         if !(n > 0.0 && n.is_finite()) {

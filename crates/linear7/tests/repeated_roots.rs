@@ -130,7 +130,9 @@ fn a_defective_root_is_refused_naming_the_mode() {
 /// (the latter with overdamped, exactly or nearly repeated real roots), tyres ×0.7
 /// and ×1.4. The partial fractions Σ (K s + L)/(s² + p s + r) against S(s)⁻¹ by LU at
 /// five points around the roots, relative to the largest entry: 1e-10 (measured
-/// worst over this family 5.0e-11; a direct 7×7 LU inverse is accurate to ≈ 1e-14
+/// worst 3.9e-12 on a finer grid of this family, steps of 0.25 and dampers ×0.5, ×1,
+/// ×2, ×4; 3.7e-8 with the former per-vector residues; a direct 7×7 LU inverse is
+/// accurate to ≈ 1e-14
 /// there), and every residue matrix rank one to 1e-9.
 #[test]
 fn near_repeated_sweep_partial_fractions_equal_the_direct_inverse() {
