@@ -1,8 +1,8 @@
 //! Cross-validation of the two model routes on the same 7-DOF vehicle: the
 //! analytical solution of `linear7` (Laplace transform, partial fractions, exact
 //! convolution) against the vehicle rebuilt as a multibody model in `mbs`
-//! (prismatic and revolute joints, linear elements, bilateral tyres, no gravity)
-//! and integrated in time by `mbs::ode`.
+//! (`trolleybus::seven::mbs_model`: prismatic and revolute joints, linear
+//! elements, bilateral tyres, no gravity) and integrated in time by `mbs::ode`.
 //!
 //! Neither side shares code with the other beyond the road passage: agreement
 //! checks the assembly of M, B, K, the sign conventions, the residues and the
@@ -12,38 +12,8 @@
 use linear7::{Model, Params};
 use mbs::System;
 use mbs::ode::{Method, Options};
-use mbs::samples::{Point7, Tyre7, VEHICLE7_COORDINATES, Vehicle7, vehicle7};
 use road::{Lateral, Motion, Passage, Placed, Shape, Track};
-
-/// The `linear7` parameter set as the plain numbers of `mbs::samples::vehicle7`.
-fn to_mbs(p: &Params) -> Vehicle7 {
-    let pt = |x: f64, y: f64, k: f64| Point7 { x, y, k };
-    let ty = |t: &linear7::TyreParams| Tyre7 {
-        name: t.name.clone(),
-        x: t.x,
-        y: t.y,
-        k: t.k,
-        b: t.b,
-    };
-    Vehicle7 {
-        m: p.m,
-        m1: p.m1,
-        m2: p.m2,
-        m3: p.m3,
-        ix: p.ix,
-        iy: p.iy,
-        i3x: p.i3x,
-        dxy: p.dxy,
-        front_x: p.front_tyres[0].x,
-        rear_x: p.rear_tyres[0].x,
-        front_springs: p.front_springs.iter().map(|s| pt(s.x, s.y, s.k)).collect(),
-        rear_springs: p.rear_springs.iter().map(|s| pt(s.x, s.y, s.k)).collect(),
-        front_dampers: p.front_dampers.iter().map(|d| pt(d.x, d.y, d.b)).collect(),
-        rear_dampers: p.rear_dampers.iter().map(|d| pt(d.x, d.y, d.b)).collect(),
-        front_tyres: p.front_tyres.iter().map(ty).collect(),
-        rear_tyres: p.rear_tyres.iter().map(ty).collect(),
-    }
-}
+use trolleybus::seven::{MBS_COORDINATES, mbs_model};
 
 /// The ŠKODA VÝZKUM layout (right, both, left; crests at 10, 30, 50 m; chord
 /// 0.5 m) with circular segments of the given height.
@@ -82,8 +52,8 @@ fn run_both(p: &Params, height: f64) -> Histories {
     };
     let linear = model.response(&passage(), &times).unwrap().q;
 
-    let mb = vehicle7(&to_mbs(p)).unwrap();
-    let idx: Vec<usize> = VEHICLE7_COORDINATES
+    let mb = mbs_model(p).unwrap();
+    let idx: Vec<usize> = MBS_COORDINATES
         .iter()
         .map(|n| mb.coordinate_by_name(n).unwrap())
         .collect();

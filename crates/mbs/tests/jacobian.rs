@@ -20,15 +20,6 @@ fn compare(model: Model, y: &[f64], tol: f64) {
 }
 
 #[test]
-fn element_jacobian_of_the_7dof_vehicle_equals_finite_differences() {
-    let model = mbs::samples::vehicle7(&mbs::samples::Vehicle7::example()).unwrap();
-    let y = vec![0.0; 2 * model.dof()];
-    // Tolerance 3e-6 relative (measured: 4e-7 and 7e-7): forward differences with steps ≈ 5e-11 carry
-    // rounding ≈ ε·|f|/δ plus O(δ) truncation; the element Jacobian is exact here.
-    compare(model, &y, 3e-6);
-}
-
-#[test]
 fn element_jacobian_of_the_unloaded_example_model_equals_finite_differences() {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../docs/mbs-example-model.toml");
@@ -43,7 +34,10 @@ fn element_jacobian_of_the_unloaded_example_model_equals_finite_differences() {
     }
     let model = Model::from_spec(spec).unwrap();
     let y = vec![0.0; 2 * model.dof()];
-    // Same tolerance and reason as above; this model adds a bushing, a
-    // coupling, joint elements and PCHIP tables (slopes from the Hermite form).
+    // Tolerance 3e-6 relative: forward differences with steps ≈ 5e-11 carry
+    // rounding ≈ ε·|f|/δ plus O(δ) truncation; the element Jacobian is exact
+    // here. This model has a bushing, a coupling, joint elements and PCHIP
+    // tables (slopes from the Hermite form); the same check on the 7-DOF
+    // vehicle (trolleybus `tests/seven_mbs.rs`) measured 4e-7 and 7e-7.
     compare(model, &y, 3e-6);
 }

@@ -40,9 +40,9 @@ fn main() -> Result<(), trolleybus::TrolleybusError> {
         let m = lin.m.select_rows(&keep).select_columns(&keep);
         println!("   M[rx,rx] {:.0}", m[(rx, rx)]);
     }
-    let p = trolleybus::seven::derive(&data)?.params;
-    let k7 = trolleybus::seven::stiffness_matrix(&p);
-    let k7 = DMatrix::from_iterator(7, 7, k7.iter().copied());
+    let p = trolleybus::derive_7dof(&data)?;
+    let k7 = linear7::assemble::assemble(&p).k;
+    let k7 = DMatrix::from_fn(7, 7, |i, j| k7[i][j]);
     println!(
         "7-DOF condensed roll {:.0}, K[0,0] {:.0}, Ix {:.0}",
         condensed(&k7, 0),

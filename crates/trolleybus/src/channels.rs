@@ -89,7 +89,7 @@ use mbs::{System, Workspace};
 use crate::data::VehicleData;
 use crate::error::TrolleybusError;
 use crate::model::{Histories, PAPER_OUTPUTS, PAPER_UNITS, Trolleybus};
-use crate::seven::{self, Corner, Derivation};
+use crate::seven::{self, Derivation};
 
 /// Which models compute a channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -224,18 +224,17 @@ impl Layout {
     /// # Errors
     /// A missing `driver_seat` body, no front or no rear tyre.
     pub fn from_derivation(data: &VehicleData, d: &Derivation) -> Result<Layout, TrolleybusError> {
-        let cog = d.params.cog;
+        let cog = d.sprung_cog();
         let seat = data
             .body("output channels", "driver_seat")?
             .centre_of_mass();
         let axle_x = |front: bool, what: &str| {
-            let xs: Vec<f64> = d
-                .params
-                .tyres
-                .iter()
-                .filter(|t| (t.corner != Corner::Rear) == front)
-                .map(|t| t.x + cog[0])
-                .collect();
+            let tyres = if front {
+                &d.params.front_tyres
+            } else {
+                &d.params.rear_tyres
+            };
+            let xs: Vec<f64> = tyres.iter().map(|t| t.x + cog[0]).collect();
             mean(&xs).ok_or_else(|| TrolleybusError::MissingItem {
                 item: "output channels".to_string(),
                 name: format!("a {what} tyre"),
@@ -315,37 +314,21 @@ impl Layout {
                 format!("sprung CoG at {} (where z is measured)", at(cog)),
             ),
         ];
-        // linear7's element names: front and rear lists in data order (seven::to_linear7).
-        let names = |elements: &[seven::Element7], list: &str| -> Vec<(String, String)> {
-            let (mut nf, mut nr) = (0, 0);
-            elements
-                .iter()
-                .map(|e| {
-                    let l7 = if e.corner == Corner::Rear {
-                        nr += 1;
-                        format!("rear_{list}[{}]", nr - 1)
-                    } else {
-                        nf += 1;
-                        format!("front_{list}[{}]", nf - 1)
-                    };
-                    (e.name.clone(), l7)
-                })
-                .collect()
-        };
-        let rest = |list: Vec<(String, String)>, statics: &[(String, f64, f64, f64)]| {
-            list.into_iter()
-                .map(|(name, linear7)| RestElement {
-                    static_force: statics.iter().find(|s| s.0 == name).map_or(0.0, |s| s.2),
-                    name,
-                    linear7,
+        // linear7's element names: the derivation's placements, data order.
+        let rest = |list: &[seven::Placement], statics: &[(String, f64, f64, f64)]| {
+            list.iter()
+                .map(|e| RestElement {
+                    static_force: statics.iter().find(|s| s.0 == e.name).map_or(0.0, |s| s.2),
+                    name: e.name.clone(),
+                    linear7: e.field.clone(),
                 })
                 .collect::<Vec<_>>()
         };
         Ok(Layout {
             points,
-            tyres: rest(names(&d.params.tyres, "tyres"), &d.statics.tyres),
-            springs: rest(names(&d.params.springs, "springs"), &d.statics.springs),
-            dampers: rest(names(&d.params.dampers, "dampers"), &[]),
+            tyres: rest(&d.tyres, &d.statics.tyres),
+            springs: rest(&d.springs, &d.statics.springs),
+            dampers: rest(&d.dampers, &[]),
             weight: data.total_mass() * data.gravity,
         })
     }

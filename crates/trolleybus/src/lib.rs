@@ -13,8 +13,9 @@
 //! - [`lumping`]: the rules that collapse the tree to the four bodies of the
 //!   7-DOF model; parallel-axis theorem for the inertias.
 //! - [`seven`]: the nonlinear static equilibrium of the lumped vehicle and the
-//!   derived linear 7-DOF set (tangent stiffness at equilibrium, the sheet's
-//!   damper rule), with its modes.
+//!   derived `linear7::Params` (tangent stiffness at equilibrium, the sheet's
+//!   damper rule), its undamped modes, and the same set rebuilt on `mbs`
+//!   ([`seven::mbs_model`]) for cross-checks.
 //! - [`svg`]: the kinematic scheme drawn from the tree.
 //! - [`channels`]: named output channels (accelerations of body points, tyre
 //!   forces and contact, suspension travel and element forces) with units, the
@@ -58,5 +59,5 @@ pub use model::{
     BodyMode, ENVELOPE_DISPLACEMENT, ENVELOPE_ROTATION, Equilibrium, Histories, RunSummary,
     Trolleybus,
 };
-pub use seven::{Derivation, SevenDof, derive_7dof};
+pub use seven::{Derivation, derive_7dof};
 pub use topology::{JointKind, Topology};

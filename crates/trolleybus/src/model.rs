@@ -417,7 +417,7 @@ fn model_spec(
 /// Data or topology errors.
 pub fn nonlinear_spec(data: &VehicleData) -> Result<ModelSpec, TrolleybusError> {
     let topo = topology(data)?;
-    let cog = seven::derive(data)?.params.cog;
+    let cog = seven::derive(data)?.sprung_cog();
     model_spec(data, &topo, Linearity::default(), &EqValues::default(), cog)
 }
 
@@ -443,7 +443,7 @@ impl Trolleybus {
         data.validate()?;
         let topo = topology(data)?;
         let derivation = seven::derive(data)?;
-        let sprung_cog = derivation.params.cog;
+        let sprung_cog = derivation.sprung_cog();
         let layout = Layout::from_derivation(data, &derivation)?;
         let nl = Self::assemble(
             data,

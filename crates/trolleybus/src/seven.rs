@@ -10,6 +10,12 @@
 //! 3. Take the tangent stiffness of every spring and tyre at its equilibrium
 //!    deflection, and the sheet's linear damper rule.
 //!
+//! The result is a `linear7::Params` ([`Derivation::params`]), the workspace's
+//! one 7-DOF parameter type; where each data element went is in
+//! [`Derivation::springs`], [`Derivation::dampers`], [`Derivation::tyres`].
+//! Its M, B, K are `linear7`'s assembly; [`modes_7`] adds the undamped modes and
+//! [`mbs_model`] rebuilds any such set as a multibody model for cross-checks.
+//!
 //! Levers: an element on a front half axle that slides on a prismatic guide
 //! fixed in the car body (the 29-body topology) deflects by the slide
 //! `z1 − (z + y_w φ − x_w θ)`, (x_w, y_w) = wheel centre, where z1 is measured;
@@ -37,9 +43,9 @@ use crate::topology::topology;
 const LUMP_ROOTS_SPRUNG: &str = crate::topology::LUMP_ROOTS[0];
 
 /// Number of coordinates of the 7-DOF model.
-pub const N7: usize = 7;
-/// Names of the 7-DOF coordinates, in order.
-pub const COORDINATES_7: [&str; N7] = ["phi", "theta", "z", "z1", "z2", "z3", "phi3"];
+pub const N7: usize = linear7::assemble::N;
+/// Names of the 7-DOF coordinates, in order (`linear7`'s).
+pub const COORDINATES_7: [&str; N7] = linear7::COORDINATE_NAMES;
 
 /// Which unsprung body an element's lower end is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,52 +58,16 @@ pub enum Corner {
     Rear,
 }
 
-/// One element of the 7-DOF model, positions relative to the sprung CoG.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Element7 {
+/// Where an element of the vehicle data went in the derived `linear7::Params`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Placement {
     /// Name in the vehicle data (tyres: 1, 2, 31, …).
     pub name: String,
-    /// Axle it acts on.
+    /// Axle its lower end is on.
     pub corner: Corner,
-    /// Upper end (springs, dampers) or contact point (tyres), x relative to the sprung CoG (m).
-    pub x: f64,
-    /// Lateral position relative to the sprung CoG (m): of the upper end on the body.
-    pub y: f64,
-    /// Lateral position of the lower end relative to the sprung CoG (m).
-    pub y_lower: f64,
-    /// Linear(ised) coefficient: stiffness (N/m) or damping (N·s/m).
-    pub coefficient: f64,
-    /// Tyres only: radial damping (N·s/m).
-    pub damping: f64,
-}
-
-/// The derived 7-DOF parameters (the shape of `linear7::Params`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SevenDof {
-    /// Sprung mass (kg).
-    pub m: f64,
-    /// Left front half axle (kg).
-    pub m1: f64,
-    /// Right front half axle (kg).
-    pub m2: f64,
-    /// Rear axle (kg).
-    pub m3: f64,
-    /// Sprung roll inertia about its CoG (kg·m²).
-    pub ix: f64,
-    /// Sprung pitch inertia about its CoG (kg·m²).
-    pub iy: f64,
-    /// Rear-axle roll inertia about its CoG (kg·m²).
-    pub i3x: f64,
-    /// Sprung product of inertia ∫ x y dm (kg·m²).
-    pub dxy: f64,
-    /// Sprung CoG in the vehicle frame (m).
-    pub cog: [f64; 3],
-    /// Air springs, tangent stiffness at equilibrium (N/m).
-    pub springs: Vec<Element7>,
-    /// Dampers, sheet's linear rule (N·s/m).
-    pub dampers: Vec<Element7>,
-    /// Tyres, tangent stiffness at equilibrium (N/m) and damping, workspace order.
-    pub tyres: Vec<Element7>,
+    /// Field path in `linear7::Params` (and `linear7`'s element name), e.g.
+    /// `rear_springs[2]`.
+    pub field: String,
 }
 
 /// Static equilibrium of the lumped nonlinear vehicle.
@@ -109,6 +79,10 @@ pub struct Statics7 {
     pub springs: Vec<(String, f64, f64, f64)>,
     /// Tyres: deflection (m), force (N), tangent stiffness (N/m), workspace order.
     pub tyres: Vec<(String, f64, f64, f64)>,
+    /// Tangent stiffness matrix `Σ k_e a_e a_eᵀ` of the lumped nonlinear vehicle
+    /// at the equilibrium (N/m, N/rad, N·m/rad; row-major, q order), assembled
+    /// with each element's own upper and lower lever arms.
+    pub tangent: [[f64; N7]; N7],
     /// Newton iterations used.
     pub iterations: usize,
     /// Final residual, max norm (N, N·m).
@@ -130,8 +104,25 @@ pub struct Derivation {
     pub lumping: Lumping,
     /// The nonlinear static equilibrium.
     pub statics: Statics7,
-    /// The linear parameter set.
-    pub params: SevenDof,
+    /// The linear parameter set (positions relative to the sprung CoG; front
+    /// elements on z1 for y > 0, z2 for y < 0; rear on the axle).
+    pub params: linear7::Params,
+    /// Air springs in data order: where each went in [`Derivation::params`].
+    pub springs: Vec<Placement>,
+    /// Dampers in data order.
+    pub dampers: Vec<Placement>,
+    /// Tyres in data (= workspace) order.
+    pub tyres: Vec<Placement>,
+}
+
+impl Derivation {
+    /// The sprung centre of mass in the vehicle frame (m): `params.cog_x`,
+    /// `params.cog_y` and its height.
+    #[must_use]
+    pub fn sprung_cog(&self) -> [f64; 3] {
+        let c = self.lumping.groups[0].cog;
+        [c.x, c.y, c.z]
+    }
 }
 
 fn corner_of(l: &Lumping, body: &str, item: &str) -> Result<Corner, TrolleybusError> {
@@ -170,60 +161,22 @@ fn upper_map(x: f64, y: f64) -> SVector<f64, N7> {
     a
 }
 
-/// Mass matrix of a 7-DOF set: diag(Ix, Iy, m, m1, m2, m3, I3x) with m12 = m21 = −Dxy.
-#[must_use]
-pub fn mass_matrix(p: &SevenDof) -> SMatrix<f64, N7, N7> {
-    let mut m = SMatrix::<f64, N7, N7>::zeros();
-    for (i, v) in [p.ix, p.iy, p.m, p.m1, p.m2, p.m3, p.i3x]
-        .into_iter()
-        .enumerate()
-    {
-        m[(i, i)] = v;
-    }
-    m[(0, 1)] = -p.dxy;
-    m[(1, 0)] = -p.dxy;
-    m
-}
-
-/// Stiffness matrix of a 7-DOF set (N/m, N/rad, N·m/rad).
-#[must_use]
-pub fn stiffness_matrix(p: &SevenDof) -> SMatrix<f64, N7, N7> {
-    let mut k = SMatrix::<f64, N7, N7>::zeros();
-    for s in &p.springs {
-        let a = lower_map(s.corner, s.y_lower) - upper_map(s.x, s.y);
-        k += a * a.transpose() * s.coefficient;
-    }
-    for t in &p.tyres {
-        let a = lower_map(t.corner, t.y_lower);
-        k += a * a.transpose() * t.coefficient;
-    }
-    k
-}
-
-/// Damping matrix of a 7-DOF set (N·s/m …).
-#[must_use]
-pub fn damping_matrix(p: &SevenDof) -> SMatrix<f64, N7, N7> {
-    let mut b = SMatrix::<f64, N7, N7>::zeros();
-    for d in &p.dampers {
-        let a = lower_map(d.corner, d.y_lower) - upper_map(d.x, d.y);
-        b += a * a.transpose() * d.coefficient;
-    }
-    for t in &p.tyres {
-        let a = lower_map(t.corner, t.y_lower);
-        b += a * a.transpose() * t.damping;
-    }
-    b
-}
-
 /// Undamped natural frequencies (Hz, ascending) and mass-normalised mode shapes
-/// (columns) of `K v = ω² M v`, via the Cholesky factor of M.
+/// (columns) of `K v = ω² M v`, with M and K from `linear7`'s assembly.
+///
+/// Kept beside `linear7::Model::modes`, which reports the modes of the *damped*
+/// system (`√r/2π` of each quadratic factor of D(s)): with non-proportional
+/// damping those differ from the undamped eigenfrequencies (by up to 1 % for
+/// the reference vehicle).
 ///
 /// # Errors
+/// [`TrolleybusError::Linear7`] for invalid parameters,
 /// [`TrolleybusError::OutOfRange`] if M is not positive definite.
-pub fn modes_7(p: &SevenDof) -> Result<(Vec<f64>, DMatrix<f64>), TrolleybusError> {
-    let m = DMatrix::from_iterator(N7, N7, mass_matrix(p).iter().copied());
-    let k = DMatrix::from_iterator(N7, N7, stiffness_matrix(p).iter().copied());
-    generalized_modes(&m, &k)
+pub fn modes_7(p: &linear7::Params) -> Result<(Vec<f64>, DMatrix<f64>), TrolleybusError> {
+    p.validate()?;
+    let a = linear7::assemble::assemble(p);
+    let dense = |m: &linear7::assemble::Mat7| DMatrix::from_fn(N7, N7, |i, j| m[i][j]);
+    generalized_modes(&dense(&a.m), &dense(&a.k))
 }
 
 /// `K v = ω² M v` for symmetric K and symmetric positive definite M: frequencies
@@ -386,9 +339,11 @@ pub fn derive(data: &VehicleData) -> Result<Derivation, TrolleybusError> {
     let mut q = SVector::<f64, N7>::zeros();
     let mut iterations = 0;
     let mut residual = f64::INFINITY;
+    let mut tangent = SMatrix::<f64, N7, N7>::zeros();
     while iterations < 50 {
         let (r, k) = eval(&q);
         residual = r.amax();
+        tangent = k;
         if residual <= STATICS_RTOL * weight {
             break;
         }
@@ -410,74 +365,107 @@ pub fn derive(data: &VehicleData) -> Result<Derivation, TrolleybusError> {
             iterations,
         });
     }
+    let front = |c: Corner| c != Corner::Rear;
+    // The field path of the next element of `list` on `corner`, counting the
+    // front and rear lists separately (`linear7`'s element names).
+    let place = |placed: &[Placement], name: &str, corner: Corner, list: &str| {
+        let side = if front(corner) { "front" } else { "rear" };
+        let n = placed
+            .iter()
+            .filter(|e| front(e.corner) == front(corner))
+            .count();
+        Placement {
+            name: name.to_string(),
+            corner,
+            field: format!("{side}_{list}[{n}]"),
+        }
+    };
+    let mut params = linear7::Params {
+        description: format!("{}: 7-DOF set derived from the 29-body vehicle data", data.name),
+        sources: std::collections::BTreeMap::from([(
+            "all".to_string(),
+            "estimate: derived by trolleybus::seven from the vehicle data (lumping, tangent stiffness at the computed static equilibrium, the sheet's damper rule)".to_string(),
+        )]),
+        m: lumping.groups[0].mass,
+        m1: lumping.groups[1].mass,
+        m2: lumping.groups[2].mass,
+        m3: lumping.groups[3].mass,
+        ix: lumping.groups[0].ix(),
+        iy: lumping.groups[0].iy(),
+        i3x: lumping.groups[3].ix(),
+        dxy: lumping.groups[0].dxy(),
+        cog_x: xc,
+        cog_y: yc,
+        front_springs: Vec::new(),
+        rear_springs: Vec::new(),
+        front_dampers: Vec::new(),
+        rear_dampers: Vec::new(),
+        front_tyres: Vec::new(),
+        rear_tyres: Vec::new(),
+    };
+    // Springs and dampers act on the axle at the lateral position of their
+    // upper end: `linear7::Params` has one y per element, which is exact when
+    // the lower end is at the same y (as in the reference data); the statics
+    // above use both ends.
     let mut st_springs = Vec::new();
-    let mut p_springs = Vec::new();
+    let mut pl_springs = Vec::new();
     for sp in &springs {
         let a = lower_map(sp.corner, sp.y_lower) - upper_map(sp.x, sp.y);
         let x = a.dot(&q);
         let (f, k) = sp.law.force(x);
         st_springs.push((sp.name.clone(), x, f, k));
-        p_springs.push(Element7 {
-            name: sp.name.clone(),
-            corner: sp.corner,
+        pl_springs.push(place(&pl_springs, &sp.name, sp.corner, "springs"));
+        let s = linear7::Spring {
             x: sp.x,
             y: sp.y,
-            y_lower: sp.y_lower,
-            coefficient: k,
-            damping: 0.0,
-        });
+            k,
+        };
+        if front(sp.corner) {
+            params.front_springs.push(s);
+        } else {
+            params.rear_springs.push(s);
+        }
     }
     let mut st_tyres = Vec::new();
-    let mut p_tyres = Vec::new();
+    let mut pl_tyres = Vec::new();
     for ty in &tyres {
         let a = lower_map(ty.corner, ty.y);
         let d = ty.delta0 - a.dot(&q);
         let (f, k) = ty.law.elastic(d);
         st_tyres.push((ty.name.clone(), d, f, k));
-        p_tyres.push(Element7 {
+        pl_tyres.push(place(&pl_tyres, &ty.name, ty.corner, "tyres"));
+        let t = linear7::TyreParams {
             name: ty.name.clone(),
-            corner: ty.corner,
             x: ty.x,
             y: ty.y,
-            y_lower: ty.y,
-            coefficient: k,
-            damping: ty.law.damping,
-        });
+            k,
+            b: ty.law.damping,
+        };
+        if front(ty.corner) {
+            params.front_tyres.push(t);
+        } else {
+            params.rear_tyres.push(t);
+        }
     }
-    let mut p_dampers = Vec::new();
+    let mut pl_dampers = Vec::new();
     for e in &data.dampers {
         let item = format!("dampers[{}]", e.name);
         let corner = corner_of(&lumping, &e.lower_body, &item)?;
         let (x, y) = lever(corner, e.upper);
-        p_dampers.push(Element7 {
-            name: e.name.clone(),
-            corner,
-            x,
-            y,
-            y_lower: e.lower[1] - yc,
-            coefficient: DamperLaw::new(data.table(&item, &e.table)?).linear_coefficient(),
-            damping: 0.0,
-        });
+        pl_dampers.push(place(&pl_dampers, &e.name, corner, "dampers"));
+        let b = DamperLaw::new(data.table(&item, &e.table)?).linear_coefficient();
+        let d = linear7::Damper { x, y, b };
+        if front(corner) {
+            params.front_dampers.push(d);
+        } else {
+            params.rear_dampers.push(d);
+        }
     }
-    let gr = &lumping.groups;
-    let params = SevenDof {
-        m: gr[0].mass,
-        m1: gr[1].mass,
-        m2: gr[2].mass,
-        m3: gr[3].mass,
-        ix: gr[0].ix(),
-        iy: gr[0].iy(),
-        i3x: gr[3].ix(),
-        dxy: gr[0].dxy(),
-        cog: [gr[0].cog.x, gr[0].cog.y, gr[0].cog.z],
-        springs: p_springs,
-        dampers: p_dampers,
-        tyres: p_tyres,
-    };
     let statics = Statics7 {
         q: q.into(),
         springs: st_springs,
         tyres: st_tyres,
+        tangent: std::array::from_fn(|i| std::array::from_fn(|j| tangent[(i, j)])),
         iterations,
         residual,
     };
@@ -485,102 +473,208 @@ pub fn derive(data: &VehicleData) -> Result<Derivation, TrolleybusError> {
         lumping,
         statics,
         params,
+        springs: pl_springs,
+        dampers: pl_dampers,
+        tyres: pl_tyres,
     })
 }
 
-/// Convenience: only the parameter set.
-///
-/// # Errors
-/// As [`derive()`].
-pub fn derive_params(data: &VehicleData) -> Result<SevenDof, TrolleybusError> {
-    Ok(derive(data)?.params)
-}
-
-/// The derived set as `linear7` parameters (positions relative to the sprung
-/// CoG; front elements on z1 for y > 0, z2 for y < 0; rear on the axle).
+/// Convenience: only the derived `linear7` parameter set.
 ///
 /// # Errors
 /// As [`derive()`].
 pub fn derive_7dof(data: &VehicleData) -> Result<linear7::Params, TrolleybusError> {
-    Ok(to_linear7(&derive(data)?.params, &data.name))
+    Ok(derive(data)?.params)
 }
 
-/// Converts a [`SevenDof`] set to `linear7::Params`.
-#[must_use]
-pub fn to_linear7(p: &SevenDof, name: &str) -> linear7::Params {
-    let front = |c: Corner| c != Corner::Rear;
-    let spring = |e: &Element7| linear7::Spring {
-        x: e.x,
-        y: e.y,
-        k: e.coefficient,
+/// Coordinate names of [`mbs_model`] in `linear7`'s order
+/// q = [φ, θ, z, z1, z2, z3, φ3].
+pub const MBS_COORDINATES: [&str; N7] = [
+    "body.rx",
+    "body.ry",
+    "heave.z",
+    "left.z",
+    "right.z",
+    "rear.z",
+    "rear_roll.rx",
+];
+
+/// Mean of `xs`, or 0 for none.
+fn mean_or_zero(xs: impl Iterator<Item = f64>) -> f64 {
+    let (n, s) = xs.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
+    if n == 0 { 0.0 } else { s / n as f64 }
+}
+
+/// A 7-DOF parameter set rebuilt as a multibody model with prismatic and
+/// revolute joints, linear point-to-point elements and bilateral linear tyres
+/// (the `linear7` model's second route, for cross-checks). Positions are
+/// relative to the sprung centre of mass at (0, 0, 1) m; the road tyres are
+/// named as in [`linear7::Params::tyres`].
+///
+/// * Sprung mass: a heave carrier (half the mass) on a PRI3 from the ground,
+///   the body (other half, full inertia with the product −Dxy) on a UNI12 at
+///   the centre of mass: roll φ about x, then pitch θ about the moved y
+///   (nose down positive), so a body point (x, y) moves by `z − xθ + yφ` to
+///   first order, as in `linear7`.
+/// * Front half axles: point-like bodies on PRI3 guides from the ground (the
+///   linear model's axle coordinates are absolute), at the mean x of the
+///   front tyres.
+/// * Rear axle: carrier (half mass) on a PRI3, axle (half mass, roll inertia
+///   i3x) on a REV1 through y = 0, at the mean x of the rear tyres.
+/// * Springs and dampers: vertical, between body points at the CoG height
+///   and axle points 0.5 m below (free length = design length); tyres at
+///   wheel centres 0.5 m above the road, `lift_off = false`.
+/// * Gravity is zero: with unloaded springs the design position is the
+///   equilibrium, and no preload produces the geometric stiffness that
+///   `linear7` does not have. Differences to `linear7` are then second order
+///   in the amplitude only.
+///
+/// # Errors
+/// [`TrolleybusError::Linear7`] for parameters `linear7` rejects,
+/// [`TrolleybusError::Mbs`] from the model builder (e.g. two tyres of one name).
+pub fn mbs_model(p: &linear7::Params) -> Result<mbs::Model, TrolleybusError> {
+    use mbs::{BodySpec, ElementSpec, JointSpec, JointType, MarkerRef, ModelBuilder};
+    p.validate()?;
+    let zc = 1.0;
+    let za = 0.5;
+    let front_x = mean_or_zero(p.front_tyres.iter().map(|t| t.x));
+    let rear_x = mean_or_zero(p.rear_tyres.iter().map(|t| t.x));
+    // Iz: any value that keeps the tensor positive definite (yaw is locked).
+    let spread = ((p.ix - p.iy).powi(2) + 4.0 * p.dxy * p.dxy).sqrt();
+    let iz = 0.5 * (spread + p.ix + p.iy);
+    let body_inertia = [[p.ix, -p.dxy, 0.0], [-p.dxy, p.iy, 0.0], [0.0, 0.0, iz]];
+    let mut body = BodySpec::new("sprung", 0.5 * p.m, [0.0, 0.0, zc], [1.0; 3])
+        .inertia(body_inertia)
+        .marker("cog", [0.0, 0.0, zc]);
+    let heave = BodySpec::new("heave_carrier", 0.5 * p.m, [0.0, 0.0, zc], [1.0; 3])
+        .marker("cog", [0.0, 0.0, zc]);
+    let mut left = BodySpec::new("left_axle", p.m1, [front_x, 0.5, za], [1.0; 3]);
+    let mut right = BodySpec::new("right_axle", p.m2, [front_x, -0.5, za], [1.0; 3]);
+    let rear_carrier = BodySpec::new("rear_carrier", 0.5 * p.m3, [rear_x, 0.0, za], [1.0; 3])
+        .marker("centre", [rear_x, 0.0, za]);
+    let mut rear = BodySpec::new(
+        "rear_axle",
+        0.5 * p.m3,
+        [rear_x, 0.0, za],
+        [p.i3x, p.i3x, p.i3x],
+    )
+    .marker("centre", [rear_x, 0.0, za]);
+    // One vertical spring-damper from the body point (x, y) to the axle below.
+    let mut elements = Vec::new();
+    let mut add = |body: &mut BodySpec,
+                   axle: &mut BodySpec,
+                   axle_name: &str,
+                   name: String,
+                   (x, y): (f64, f64),
+                   (k, c): (f64, f64)| {
+        *body = body.clone().marker(&format!("{name}_top"), [x, y, zc]);
+        *axle = axle.clone().marker(&format!("{name}_bottom"), [x, y, za]);
+        elements.push(ElementSpec::linear_spring_damper(
+            &name,
+            MarkerRef::new("sprung", &format!("{name}_top")),
+            MarkerRef::new(axle_name, &format!("{name}_bottom")),
+            None,
+            k,
+            c,
+        ));
     };
-    let damper = |e: &Element7| linear7::Damper {
-        x: e.x,
-        y: e.y,
-        b: e.coefficient,
-    };
-    let tyre = |e: &Element7| linear7::TyreParams {
-        name: e.name.clone(),
-        x: e.x,
-        y: e.y,
-        k: e.coefficient,
-        b: e.damping,
-    };
-    let mut sources = std::collections::BTreeMap::new();
-    sources.insert(
-        "all".to_string(),
-        "estimate: derived by trolleybus::seven from the vehicle data (lumping, tangent stiffness at the computed static equilibrium, the sheet's damper rule)".to_string(),
-    );
-    linear7::Params {
-        description: format!("{name}: 7-DOF set derived from the 29-body vehicle data"),
-        sources,
-        m: p.m,
-        m1: p.m1,
-        m2: p.m2,
-        m3: p.m3,
-        ix: p.ix,
-        iy: p.iy,
-        i3x: p.i3x,
-        dxy: p.dxy,
-        cog_x: p.cog[0],
-        cog_y: p.cog[1],
-        front_springs: p
-            .springs
-            .iter()
-            .filter(|e| front(e.corner))
-            .map(spring)
-            .collect(),
-        rear_springs: p
-            .springs
-            .iter()
-            .filter(|e| !front(e.corner))
-            .map(spring)
-            .collect(),
-        front_dampers: p
-            .dampers
-            .iter()
-            .filter(|e| front(e.corner))
-            .map(damper)
-            .collect(),
-        rear_dampers: p
-            .dampers
-            .iter()
-            .filter(|e| !front(e.corner))
-            .map(damper)
-            .collect(),
-        front_tyres: p
-            .tyres
-            .iter()
-            .filter(|e| front(e.corner))
-            .map(tyre)
-            .collect(),
-        rear_tyres: p
-            .tyres
-            .iter()
-            .filter(|e| !front(e.corner))
-            .map(tyre)
-            .collect(),
+    let front_elements = p
+        .front_springs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (format!("front_spring{i}"), (s.x, s.y), (s.k, 0.0)))
+        .chain(
+            p.front_dampers
+                .iter()
+                .enumerate()
+                .map(|(i, d)| (format!("front_damper{i}"), (d.x, d.y), (0.0, d.b))),
+        );
+    for (name, at, kc) in front_elements {
+        if at.1 > 0.0 {
+            add(&mut body, &mut left, "left_axle", name, at, kc);
+        } else {
+            add(&mut body, &mut right, "right_axle", name, at, kc);
+        }
     }
+    let rear_elements = p
+        .rear_springs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (format!("rear_spring{i}"), (s.x, s.y), (s.k, 0.0)))
+        .chain(
+            p.rear_dampers
+                .iter()
+                .enumerate()
+                .map(|(i, d)| (format!("rear_damper{i}"), (d.x, d.y), (0.0, d.b))),
+        );
+    for (name, at, kc) in rear_elements {
+        add(&mut body, &mut rear, "rear_axle", name, at, kc);
+    }
+    let n_front = p.front_tyres.len();
+    for ((w, t), road) in p.all_tyres().enumerate().zip(p.tyres()) {
+        let (axle, axle_name) = if w >= n_front {
+            (&mut rear, "rear_axle")
+        } else if t.y > 0.0 {
+            (&mut left, "left_axle")
+        } else {
+            (&mut right, "right_axle")
+        };
+        let marker = format!("tyre_{}", road.name);
+        *axle = axle.clone().marker(&marker, [t.x, t.y, za]);
+        elements.push(ElementSpec::Tyre {
+            name: marker.clone(),
+            wheel: MarkerRef::new(axle_name, &marker),
+            radius: za,
+            stiffness: mbs::Law::linear(t.k),
+            damping: t.b,
+            road_tyre: road.name,
+            lift_off: false,
+        });
+    }
+    let mut b = ModelBuilder::new("7-DOF vehicle")
+        .gravity([0.0, 0.0, 0.0])
+        .body(heave)
+        .body(body)
+        .body(left)
+        .body(right)
+        .body(rear_carrier)
+        .body(rear)
+        .joint(JointSpec::new(
+            "heave",
+            JointType::Pri3,
+            "ground",
+            "heave_carrier",
+        ))
+        .joint(
+            JointSpec::new("body", JointType::Uni12, "heave_carrier", "sprung")
+                .frames(Some("cog"), Some("cog")),
+        )
+        .joint(JointSpec::new(
+            "left",
+            JointType::Pri3,
+            "ground",
+            "left_axle",
+        ))
+        .joint(JointSpec::new(
+            "right",
+            JointType::Pri3,
+            "ground",
+            "right_axle",
+        ))
+        .joint(JointSpec::new(
+            "rear",
+            JointType::Pri3,
+            "ground",
+            "rear_carrier",
+        ))
+        .joint(
+            JointSpec::new("rear_roll", JointType::Rev1, "rear_carrier", "rear_axle")
+                .frames(Some("centre"), Some("centre")),
+        );
+    for e in elements {
+        b = b.element(e);
+    }
+    Ok(b.build()?)
 }
 
 #[cfg(test)]
@@ -627,8 +721,8 @@ mod tests {
         assert!(rel(p.m1, 373.5) < 0.001, "m1 {}", p.m1);
         assert!(rel(p.m2, 367.5) < 0.001, "m2 {}", p.m2);
         assert!(rel(p.m3, 1152.5) < 0.001, "m3 {}", p.m3);
-        assert!((p.cog[0] + 3.650).abs() < 0.005, "x {}", p.cog[0]);
-        assert!((p.cog[1] + 0.0095).abs() < 0.005, "y {}", p.cog[1]);
+        assert!((p.cog_x + 3.650).abs() < 0.005, "x {}", p.cog_x);
+        assert!((p.cog_y + 0.0095).abs() < 0.005, "y {}", p.cog_y);
         assert!(rel(p.ix, 12_047.0) < 0.02, "ix {}", p.ix);
         assert!(rel(p.iy, 104_408.0) < 0.02, "iy {}", p.iy);
         assert!(rel(p.dxy, 671.6) < 0.05, "dxy {}", p.dxy);
@@ -640,27 +734,25 @@ mod tests {
         // to ±4.4 mm off design height, where the polytropic slope changes by
         // ≈ 0.9 %/mm: 5 % for the springs, 1 % for the tyres (their loads change
         // by ≈ 1.5 %, their slope by a third of that).
-        for s in &p.springs {
-            let k_sheet = if s.corner == Corner::Rear { 70e3 } else { 80e3 };
-            assert!(
-                rel(s.coefficient, k_sheet) < 0.05,
-                "{} {}",
-                s.name,
-                s.coefficient
-            );
+        let sheet = [
+            ("front springs", &p.front_springs, 80e3, 0.05),
+            ("rear springs", &p.rear_springs, 70e3, 0.05),
+        ];
+        for (list, springs, k_sheet, tol) in sheet {
+            assert_eq!(springs.len(), if list == "front springs" { 2 } else { 4 });
+            for (i, s) in springs.iter().enumerate() {
+                assert!(rel(s.k, k_sheet) < tol, "{list}[{i}] {}", s.k);
+            }
         }
-        for t in &p.tyres {
-            let k_sheet = if t.corner == Corner::Rear {
-                0.955e6
-            } else {
-                0.977e6
-            };
-            assert!(
-                rel(t.coefficient, k_sheet) < 0.01,
-                "{} {}",
-                t.name,
-                t.coefficient
-            );
+        let sheet = [
+            ("front tyres", &p.front_tyres, 0.977e6, 0.01),
+            ("rear tyres", &p.rear_tyres, 0.955e6, 0.01),
+        ];
+        for (list, tyres, k_sheet, tol) in sheet {
+            assert_eq!(tyres.len(), if list == "front tyres" { 2 } else { 4 });
+            for t in tyres {
+                assert!(rel(t.k, k_sheet) < tol, "{} {}", t.name, t.k);
+            }
         }
     }
 
@@ -668,8 +760,9 @@ mod tests {
     fn modes_are_m_orthonormal_and_positive() {
         let p = derivation().params;
         let (f, v) = modes_7(&p).expect("modes");
-        let m = DMatrix::from_iterator(N7, N7, mass_matrix(&p).iter().copied());
-        let k = DMatrix::from_iterator(N7, N7, stiffness_matrix(&p).iter().copied());
+        let a = linear7::assemble::assemble(&p);
+        let m = DMatrix::from_fn(N7, N7, |i, j| a.m[i][j]);
+        let k = DMatrix::from_fn(N7, N7, |i, j| a.k[i][j]);
         let vtmv = v.transpose() * &m * &v;
         let vtkv = v.transpose() * &k * &v;
         for i in 0..N7 {
@@ -683,5 +776,56 @@ mod tests {
                 assert!((vtkv[(i, j)] - e * w2).abs() < 1e-9 * w2.max(1.0) * 1e3);
             }
         }
+    }
+
+    #[test]
+    fn linear7_stiffness_is_the_tangent_of_the_lumped_statics() {
+        // Two assemblies of K from different code: the Newton tangent
+        // Σ k a aᵀ (virtual work, a = lower − upper rise) and linear7's energy
+        // assembly of the derived set. The tangent stiffnesses are the same
+        // numbers, so only the summation order differs: 1e-12 of max |K| is
+        // a few thousand ulps for 16 rank-one terms.
+        let d = derivation();
+        let k = linear7::assemble::assemble(&d.params).k;
+        let scale = k.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..N7 {
+            for j in 0..N7 {
+                let diff = (k[i][j] - d.statics.tangent[i][j]).abs();
+                assert!(
+                    diff < 1e-12 * scale,
+                    "K[{i}][{j}]: {} vs {}",
+                    k[i][j],
+                    d.statics.tangent[i][j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn placements_name_linear7_elements_of_the_right_kind() {
+        let d = derivation();
+        let m = linear7::Model::new(&d.params).expect("linear7 model");
+        for (list, kind, n) in [
+            (&d.springs, linear7::ElementKind::Spring, 6),
+            (&d.dampers, linear7::ElementKind::Damper, 6),
+            (&d.tyres, linear7::ElementKind::Tyre, 6),
+        ] {
+            assert_eq!(list.len(), n);
+            for e in list {
+                let i = m.element_index(&e.field).expect(&e.field);
+                assert_eq!(m.matrices.elements[i].kind, kind, "{}", e.field);
+                assert_eq!(e.field.starts_with("rear"), e.corner == Corner::Rear);
+            }
+        }
+        let tyres: Vec<&str> = d.tyres.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(tyres, ["1", "2", "31", "32", "41", "42"]);
+    }
+
+    #[test]
+    fn mbs_model_rejects_invalid_parameters_with_the_field() {
+        let mut p = derivation().params;
+        p.m1 = -1.0;
+        let e = mbs_model(&p).expect_err("negative mass");
+        assert!(e.to_string().contains("m1"), "{e}");
     }
 }

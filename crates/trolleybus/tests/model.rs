@@ -124,11 +124,11 @@ fn three_lowest_body_modes_match_the_7dof_model_within_5_percent() {
     let (f7, v7) = seven::modes_7(&p).expect("7-DOF modes");
     // In the 7-DOF model the body modes are the three lowest; classify each by
     // its dominant body coordinate (q = [φ, θ, z, …]).
-    let m7 = seven::mass_matrix(&p);
+    let m7 = linear7::assemble::assemble(&p).m;
     let mut seven_body = [f64::NAN; 3]; // [bounce, pitch, roll]
     for c in 0..3 {
         let v = v7.column(c);
-        let e = |i: usize| (0..7).map(|j| v[i] * m7[(i, j)] * v[j]).sum::<f64>();
+        let e = |i: usize| (0..7).map(|j| v[i] * m7[i][j] * v[j]).sum::<f64>();
         let (ez, et, ep) = (e(2), e(1), e(0));
         let k = if ez >= et && ez >= ep {
             0
@@ -187,8 +187,8 @@ fn reference_figures_snapshot() {
     m.insert("7dof.iy", r(p.iy, 0));
     m.insert("7dof.i3x", r(p.i3x, 0));
     m.insert("7dof.dxy", r(p.dxy, 0));
-    m.insert("7dof.cog_x", r(p.cog[0], 4));
-    m.insert("7dof.cog_y", r(p.cog[1], 4));
+    m.insert("7dof.cog_x", r(p.cog_x, 4));
+    m.insert("7dof.cog_y", r(p.cog_y, 4));
     m.insert("47dof.front_axle_load_kg", r(eq.front_axle_load, 1));
     m.insert("47dof.rear_axle_load_kg", r(eq.rear_axle_load, 1));
     let (f7, _) = seven::modes_7(p).expect("modes");

@@ -663,27 +663,58 @@ impl System {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::samples;
+
+    /// The example model of the docs (every element kind, gravity, preloads)
+    /// as is, and with its chassis freed to a BUNC: then the air spring, the
+    /// damper-eye bushing, the steering column and the drop arm load a body that
+    /// translates and rotates about all three axes, with a product of inertia
+    /// (Ixz = −20 kg·m²) and three branches under it.
+    fn example_models() -> Vec<crate::Model> {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../docs/mbs-example-model.toml"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let spec: crate::ModelSpec = toml::from_str(&text).unwrap();
+        let mut free = spec.clone();
+        let heave = free.joints.iter_mut().find(|j| j.name == "heave").unwrap();
+        heave.kind = crate::JointType::Bunc;
+        vec![
+            crate::Model::from_spec(spec).unwrap(),
+            crate::Model::from_spec(free).unwrap(),
+        ]
+    }
 
     /// The right-hand side's articulated-body accelerations and the
     /// mass-matrix route (used by the element Jacobian) agree, with force
-    /// elements (springs, dampers, tyres) loading the bodies.
+    /// elements (springs, dampers, stops, bushing, coupling, joint elements,
+    /// tyre) loading the bodies, away from equilibrium.
     #[test]
     fn articulated_and_factored_accelerations_agree() {
-        let model = samples::vehicle7(&samples::Vehicle7::example()).unwrap();
+        for model in example_models() {
+            agree(model);
+        }
+    }
+
+    fn agree(model: crate::Model) {
         let mut sys = System::flat(model);
         let n = sys.dof();
         let mut y = sys.model().initial_state();
         for (k, v) in y.iter_mut().enumerate() {
             *v += 1e-2 * (1.3 * k as f64).sin();
         }
-        let (q, qd) = y.split_at(n);
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
         let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
         sys.accelerations(0.0, q, qd, &mut a).unwrap();
         let ev = sys.evaluation();
         sys.accelerations_factored(0.0, q, qd, None, &mut b, ev)
             .unwrap();
         let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        eprintln!("{n} dof: max difference {worst:e} of {scale:e}");
         // Tolerance: two backward-stable solves of one well-conditioned system.
         for k in 0..n {
             assert!(

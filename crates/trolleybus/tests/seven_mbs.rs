@@ -1,12 +1,69 @@
-//! The 7-DOF vehicle rebuilt in `mbs` against the linear equations
-//! `M q̈ + B q̇ + K q = f(t)` assembled by hand here (the small-angle
-//! kinematics w = z − xθ + yφ of the paper's analytical model) and integrated
-//! as a plain linear ODE.
+//! The 7-DOF set rebuilt on `mbs` ([`trolleybus::seven::mbs_model`]) against
+//! the linear equations `M q̈ + B q̇ + K q = f(t)` assembled by hand here (the
+//! small-angle kinematics w = z − xθ + yφ of the paper's analytical model) and
+//! integrated as a plain linear ODE; and its element-assembled Jacobian against
+//! finite differences.
 
-use mbs::ode::{OdeSystem, Options, integrate};
-use mbs::samples::{VEHICLE7_COORDINATES, Vehicle7, vehicle7};
+use linear7::{Damper, Params, Spring, TyreParams};
+use mbs::ode::{OdeSystem, Options, finite_difference_jacobian, integrate};
 use mbs::{RoadInput, System};
 use nalgebra::{DMatrix, DVector};
+use trolleybus::seven::{MBS_COORDINATES, mbs_model};
+
+/// A trolleybus-like data set (estimates in the spirit of the workspace's
+/// vehicle data, not the reference set): asymmetric in x (front axle 3.6 m
+/// ahead of the CoG, rear 2.1 m behind), with a product of inertia, springs
+/// and dampers off the wheel positions and twin rear tyres.
+fn example() -> Params {
+    let (xf, xr) = (3.6, -2.1);
+    let spring = |x: f64, y: f64, k: f64| Spring { x, y, k };
+    let damper = |x: f64, y: f64, b: f64| Damper { x, y, b };
+    let tyre = |name: &str, x: f64, y: f64| TyreParams {
+        name: name.into(),
+        x,
+        y,
+        k: 1.0e6,
+        b: 500.0,
+    };
+    Params {
+        description: "7-DOF mbs cross-check example".into(),
+        sources: Default::default(),
+        m: 9000.0,
+        m1: 360.0,
+        m2: 360.0,
+        m3: 1500.0,
+        ix: 1.2e4,
+        iy: 1.0e5,
+        i3x: 600.0,
+        dxy: 300.0,
+        cog_x: 0.0,
+        cog_y: 0.0,
+        front_springs: vec![spring(xf, 0.78, 3.0e5), spring(xf, -0.78, 3.0e5)],
+        rear_springs: vec![
+            spring(xr + 0.35, 0.56, 2.5e5),
+            spring(xr - 0.35, 0.56, 2.5e5),
+            spring(xr + 0.35, -0.56, 2.5e5),
+            spring(xr - 0.35, -0.56, 2.5e5),
+        ],
+        front_dampers: vec![
+            damper(xf + 0.15, 0.7, 1.5e4),
+            damper(xf + 0.15, -0.7, 1.5e4),
+        ],
+        rear_dampers: vec![
+            damper(xr + 0.12, 0.66, 1.2e4),
+            damper(xr - 0.12, 0.66, 1.2e4),
+            damper(xr + 0.12, -0.66, 1.2e4),
+            damper(xr - 0.12, -0.66, 1.2e4),
+        ],
+        front_tyres: vec![tyre("1", xf, 0.9765), tyre("2", xf, -0.9765)],
+        rear_tyres: vec![
+            tyre("31", xr, 1.06),
+            tyre("32", xr, 0.74),
+            tyre("41", xr, -0.74),
+            tyre("42", xr, -1.06),
+        ],
+    }
+}
 
 struct Linear {
     m_inv: DMatrix<f64>,
@@ -37,7 +94,7 @@ impl OdeSystem for Linear {
     }
 }
 
-fn passage(p: &Vehicle7, height: f64) -> road::Passage {
+fn passage(p: &Params, height: f64) -> road::Passage {
     let bump = |x: f64, lateral: road::Lateral| road::Placed {
         x,
         lateral,
@@ -54,24 +111,23 @@ fn passage(p: &Vehicle7, height: f64) -> road::Passage {
             bump(50.0, road::Lateral::Left),
         ],
     };
-    let tyres = p
-        .front_tyres
-        .iter()
-        .chain(&p.rear_tyres)
-        .map(|t| road::Tyre::new(t.name.clone(), p.front_x - t.x, t.y))
-        .collect();
-    road::Passage::new(track, road::Motion::constant(40.0 / 3.6).unwrap(), tyres).unwrap()
+    road::Passage::new(
+        track,
+        road::Motion::constant(40.0 / 3.6).unwrap(),
+        p.tyres(),
+    )
+    .unwrap()
 }
 
 #[test]
-fn vehicle7_matches_hand_assembled_linear_equations() {
-    let p = Vehicle7::example();
+fn mbs_model_matches_hand_assembled_linear_equations() {
+    let p = example();
     // Bumps of 1 µm: the multibody model's geometric nonlinearity is of
     // relative size (displacement / lever) ≈ 1e-7, below the 1e-6 tolerance.
     let height = 1e-6;
-    let model = vehicle7(&p).unwrap();
+    let model = mbs_model(&p).unwrap();
     assert_eq!(model.dof(), 7);
-    let idx: Vec<usize> = VEHICLE7_COORDINATES
+    let idx: Vec<usize> = MBS_COORDINATES
         .iter()
         .map(|n| model.coordinate_by_name(n).unwrap())
         .collect();
@@ -106,11 +162,11 @@ fn vehicle7_matches_hand_assembled_linear_equations() {
     }
     for s in &p.front_dampers {
         let c = body(s.x, s.y) - front(s.y);
-        b += &c * c.transpose() * s.k;
+        b += &c * c.transpose() * s.b;
     }
     for s in &p.rear_dampers {
         let c = body(s.x, s.y) - rear(s.y);
-        b += &c * c.transpose() * s.k;
+        b += &c * c.transpose() * s.b;
     }
     let mut tyres = Vec::new();
     for (i, t) in p.front_tyres.iter().chain(&p.rear_tyres).enumerate() {
@@ -147,7 +203,7 @@ fn vehicle7_matches_hand_assembled_linear_equations() {
             .fold(0.0, f64::max);
         eprintln!(
             "{}: peak {peak:e}, worst {worst:e}, rel {:e}",
-            VEHICLE7_COORDINATES[j],
+            MBS_COORDINATES[j],
             worst / peak
         );
         assert!(peak > 0.0);
@@ -155,7 +211,27 @@ fn vehicle7_matches_hand_assembled_linear_equations() {
         assert!(
             worst < 1e-6 * peak,
             "{}: {worst:e} vs peak {peak:e}",
-            VEHICLE7_COORDINATES[j]
+            MBS_COORDINATES[j]
         );
     }
+}
+
+#[test]
+fn element_jacobian_of_the_7dof_vehicle_equals_finite_differences() {
+    // Exact here: unloaded elements, no gravity, at rest, so the geometric,
+    // gravity and velocity terms the element Jacobian omits all vanish.
+    let model = mbs_model(&example()).unwrap();
+    let y = vec![0.0; 2 * model.dof()];
+    let mut sys = System::flat(model);
+    let n = y.len();
+    let mut je = DMatrix::zeros(n, n);
+    sys.element_jacobian(0.0, &y, &mut je).unwrap();
+    let mut jf = DMatrix::zeros(n, n);
+    finite_difference_jacobian(&mut sys, 0.0, &y, &mut jf).unwrap();
+    let scale = jf.amax();
+    let err = (&je - &jf).amax();
+    eprintln!("max |J| {scale:e}, max difference {err:e}");
+    // Tolerance 3e-6 relative (measured: 4e-7 and 7e-7): forward differences
+    // with steps ≈ 5e-11 carry rounding ≈ ε·|f|/δ plus O(δ) truncation.
+    assert!(err <= 3e-6 * scale, "difference {err:e} of {scale:e}");
 }
