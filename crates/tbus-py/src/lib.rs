@@ -3,7 +3,7 @@
 //! the arguments and wraps these functions).
 //!
 //! Every run function here builds the same values the command line builds
-//! ([`tbus::scenario::Scenario`] through [`Scenario::from_common`], the vehicle data,
+//! (a `study::Scenario` through [`tbus::scenario::from_common`], the vehicle data,
 //! the derived 7-DOF set) and calls the same `tbus::models` and `tbus::cmd`
 //! functions, so a result equals the CLI's for the same inputs bit for bit. Each run
 //! releases the GIL (`Python::detach`) and catches panics, which become
@@ -24,11 +24,11 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
+use study_lib::{FLAT_T_END, Scenario};
 use tbus::cli::{Common, MethodArg, VariantArg};
 use tbus::error::CliError;
 use tbus::history::History;
 use tbus::models;
-use tbus::scenario::{FLAT_T_END, Scenario};
 
 /// Maps a CLI error to `tbus.InputError` / `tbus.SolverError` (defined in
 /// `tbus/_errors.py`) with its field.
@@ -275,7 +275,7 @@ impl Track {
     #[staticmethod]
     fn paper(py: Python<'_>) -> PyResult<Self> {
         let sc = run(py, || {
-            Scenario::from_common(&fixed_t_end(common_defaults()))
+            tbus::scenario::from_common(&fixed_t_end(common_defaults()))
         })?;
         Ok(Self {
             track: sc.track,
@@ -290,7 +290,7 @@ impl Track {
             track: Some(path),
             ..common_defaults()
         });
-        let sc = run(py, || Scenario::from_common(&c))?;
+        let sc = run(py, || tbus::scenario::from_common(&c))?;
         Ok(Self {
             track: sc.track,
             source: sc.track_source,
@@ -490,12 +490,12 @@ impl Opts {
         }
     }
 
-    /// The scenario `Scenario::from_common` builds for these options on `track`,
+    /// The scenario `tbus::scenario::from_common` builds for these options on `track`,
     /// the default end time from `tyres` (the vehicle's, as the CLI takes them).
     fn scenario(&self, track: &Track, tyres: &[road::Tyre]) -> tbus::error::Result<Scenario> {
         // An explicit end time first, so that the checks run without tyres; then
         // the track and, without `t_end`, its default end time for these tyres.
-        let mut sc = Scenario::from_common(&fixed_t_end(self.common(None)))?;
+        let mut sc = tbus::scenario::from_common(&fixed_t_end(self.common(None)))?;
         sc.track = track.track.clone();
         sc.track_source = track.source.clone();
         if self.t_end.is_none() {
@@ -735,7 +735,7 @@ fn mbs_model<'py>(
     let t = or_paper_track(py, track)?;
     let (h, stats) = run(py, || {
         // The model's own tyres set the default end time inside `mbs_file_run`.
-        let mut sc = Scenario::from_common(&fixed_t_end(o.common(None)))?;
+        let mut sc = tbus::scenario::from_common(&fixed_t_end(o.common(None)))?;
         sc.track = t.get().track.clone();
         sc.track_source = t.get().source.clone();
         sc.t_end_default = o.t_end.is_none();

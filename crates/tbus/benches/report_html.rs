@@ -35,7 +35,7 @@ fn histories() -> &'static [History; 4] {
             .output()
             .expect("tbus runs");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let read = |f: &str| History::read(&out.join(f)).expect("history");
+        let read = |f: &str| tbus::history::read(&out.join(f)).expect("history");
         [
             read("linear.csv"),
             read("nonlinear.csv"),
@@ -64,7 +64,11 @@ fn page(b: divan::Bencher) {
 #[divan::bench(sample_count = 10)]
 fn csv(b: divan::Bencher) {
     let h = histories();
-    b.bench(|| h.iter().map(|h| h.to_csv().len()).sum::<usize>());
+    b.bench(|| {
+        h.iter()
+            .map(|h| tbus::history::to_csv(h).len())
+            .sum::<usize>()
+    });
 }
 
 #[divan::bench(sample_count = 10)]
@@ -84,7 +88,7 @@ fn scene(b: divan::Bencher) {
     let tb = vehicle();
     let t = &histories()[1].t;
     let frames: Vec<f64> = tbus::html::frame_indices(t).iter().map(|&i| t[i]).collect();
-    let sc = tbus::scenario::Scenario::from_common(&default_common()).expect("scenario");
+    let sc = tbus::scenario::from_common(&default_common()).expect("scenario");
     let passage = sc.passage(tb.road_tyres()).expect("passage");
     b.bench(|| tbus::html::scene(tb, &passage, &frames).expect("scene"));
 }

@@ -18,7 +18,7 @@ fn main() {
 
 fn context(models: UncertaintyModels) -> (Context, Vec<f64>) {
     let cli = Cli::parse_from(["tbus"]);
-    let sc = tbus::scenario::Scenario::from_common(&cli.common).expect("default scenario");
+    let sc = tbus::scenario::from_common(&cli.common).expect("default scenario");
     let a = match Cli::parse_from(["tbus", "uncertainty"]).command {
         Some(tbus::cli::Command::Uncertainty(a)) => a,
         _ => unreachable!("the uncertainty subcommand parses"),

@@ -18,9 +18,9 @@
 use road::{Passage, Track};
 
 use crate::error::{CliError, Result};
-use crate::models::ModeRow;
-use crate::scenario::Scenario;
 use crate::warn::warn;
+use study::ModeRow;
+use study::Scenario;
 
 /// Road height under a tyre, as a fraction of its radius, above which point contact
 /// is a coarse model (a rigid-wheel envelope would bridge the obstacle's shape).
@@ -232,7 +232,7 @@ fn wavelengths(sc: &Scenario, track: &Track) {
 
 /// Memory `tbus study` holds per output sample (bytes): the output time grid
 /// only, since both models stream their rows into the CSVs and the bounded
-/// accumulators (`crate::pass`, `html::PageRecorder`). Measured with
+/// accumulators (`study::StudyPass`, `html::PageRecorder`). Measured with
 /// `/usr/bin/time -f %M tbus study --t-end T`: 105.9 MB at 80 s, 111.8 MB at
 /// 320 s, so 25 bytes per sample above a bounded ~110 MB; 40 leaves margin.
 pub const STUDY_BYTES_PER_SAMPLE: f64 = 40.0;

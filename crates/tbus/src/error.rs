@@ -94,3 +94,68 @@ impl CliError {
         }
     }
 }
+
+impl From<study::StudyError> for CliError {
+    /// The study crate's errors in the program's words: a setting becomes its
+    /// option (`speed_kmh` → `--speed`), the rest keep their text.
+    fn from(e: study::StudyError) -> Self {
+        use study::StudyError as S;
+        let option = |name: &'static str, reason: String| CliError::Option { name, reason };
+        match e {
+            S::Setting { name, reason } => option(
+                match name {
+                    "speed_kmh" => "speed",
+                    "sample_rate" => "sample-rate",
+                    "t_end" => "t-end",
+                    n => n,
+                },
+                reason,
+            ),
+            S::DefaultEndTooLate {
+                speed_kmh,
+                t_end,
+                limit,
+            } => option(
+                "t-end",
+                format!(
+                    "the default end time for this track at {speed_kmh} km/h is {t_end} s, beyond {limit} s: give --t-end"
+                ),
+            ),
+            e @ S::TooManySamples { .. } => option("sample-rate", e.to_string()),
+            e @ S::TooFewSamples { .. } => option("t-end", e.to_string()),
+            S::Motion { source, .. } => CliError::Road {
+                context: "--speed".into(),
+                source,
+            },
+            S::Passage { track, source } => CliError::Road {
+                context: track,
+                source,
+            },
+            S::MissingColumn { model, column } => CliError::Model {
+                context: format!("{model} model"),
+                reason: format!("no column `{column}` in its history"),
+            },
+            S::GridMismatch { linear, nonlinear } => CliError::Model {
+                context: "the study's histories".into(),
+                reason: format!(
+                    "{linear} linear and {nonlinear} nonlinear samples; both models share one output grid"
+                ),
+            },
+            S::Compare { context, source } => CliError::Compare { context, source },
+            S::Ride {
+                model,
+                what,
+                source,
+            } => CliError::Model {
+                context: format!("{model} model, {what}"),
+                reason: source.to_string(),
+            },
+            S::Csv { path, line, reason } => CliError::Csv { path, line, reason },
+            // A variant added to the study crate later: its own one-line text.
+            e => CliError::Model {
+                context: "the study".into(),
+                reason: e.to_string(),
+            },
+        }
+    }
+}

@@ -45,8 +45,6 @@ pub mod models;
 #[doc(hidden)]
 pub mod output;
 #[doc(hidden)]
-pub mod pass;
-#[doc(hidden)]
 pub mod progress;
 #[doc(hidden)]
 pub mod provenance;
@@ -64,7 +62,6 @@ pub mod warn;
 use crate::cli::{Cli, Command, StudyArgs};
 use crate::error::Result;
 use crate::output::OutKind;
-use crate::scenario::Scenario;
 
 /// Runs one parsed command line; the text returned is what the program prints.
 pub fn run(cli: Cli) -> Result<String> {
@@ -117,7 +114,7 @@ pub fn run(cli: Cli) -> Result<String> {
         }
         None => None,
     };
-    let sc = || Scenario::from_common(&cli.common);
+    let sc = || scenario::from_common(&cli.common);
     match &command {
         Command::Study(a) => cmd::study::run(&sc()?, &cli.common, a),
         Command::Linear(a) => cmd::single::linear(&sc()?, &cli.common, a),

@@ -6,25 +6,10 @@
 
 use std::path::Path;
 
-use serde::Serialize;
-
 use crate::cli::{Common, VariantArg};
 use crate::error::{CliError, Result};
 use crate::history::{History, STUDY_COLUMNS};
-use crate::scenario::Scenario;
-
-/// One natural mode, the same for both models.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ModeRow {
-    /// Undamped natural frequency (Hz).
-    pub frequency_hz: f64,
-    /// Damped natural frequency (Hz); 0 for an overdamped pair.
-    pub damped_hz: f64,
-    /// Damping ratio (–); > 1 for an overdamped pair.
-    pub damping_ratio: f64,
-    /// The coordinate (7-DOF name) or body that dominates the shape.
-    pub dominant: String,
-}
+use study::{ModeRow, Scenario};
 
 /// The vehicle data: `--vehicle FILE`, or the embedded ŠKODA 21 Tr set.
 pub fn vehicle(c: &Common) -> Result<trolleybus::VehicleData> {
@@ -684,7 +669,7 @@ mod tests {
             sample_rate: 100.0,
             t_end: 4.0,
             t_end_default: false,
-            integrator: crate::scenario::Integrator::default(),
+            integrator: study::Integrator::default(),
         };
         let (h, run) = mbs_file_run(&path, &sc, false).unwrap();
         assert!(run.events.is_empty() && run.stats.steps > 0);

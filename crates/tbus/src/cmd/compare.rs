@@ -81,8 +81,8 @@ pub fn run(args: &CompareArgs) -> Result<String> {
             reason: format!("{} s is not a non-negative duration", args.max_lag),
         });
     }
-    let a = History::read(&args.a)?;
-    let b = History::read(&args.b)?;
+    let a = crate::history::read(&args.a)?;
+    let b = crate::history::read(&args.b)?;
     let rows = compare_histories(&a, &b, &args.columns, args.max_lag)?;
     if args.json {
         return serde_json::to_string_pretty(&serde_json::json!({

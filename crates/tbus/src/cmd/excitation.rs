@@ -3,7 +3,7 @@
 use crate::cli::ExcitationArgs;
 use crate::error::Result;
 use crate::history::History;
-use crate::scenario::Scenario;
+use study::Scenario;
 
 /// The excitation history: columns `h_<tyre>` (m) and `hd_<tyre>` (m/s) for
 /// every tyre of the passage, after `t` (s), at the scenario's output times.
@@ -35,7 +35,7 @@ pub fn history(sc: &Scenario, tyres: Vec<road::Tyre>) -> Result<History> {
 pub fn run(sc: &Scenario, tyres: Vec<road::Tyre>, args: &ExcitationArgs) -> Result<String> {
     let n = tyres.len();
     let h = history(sc, tyres)?;
-    crate::output::write_atomic(&args.out, h.to_csv().as_bytes())?;
+    crate::output::write_atomic(&args.out, crate::history::to_csv(&h).as_bytes())?;
     Ok(format!(
         "excitation of {n} tyres, {} samples at {} Hz over {} s, {} km/h on {}: wrote {}",
         h.len(),

@@ -18,7 +18,7 @@ use crate::cli::{Common, InfluenceArgs};
 use crate::error::{CliError, Result};
 use crate::history::History;
 use crate::models;
-use crate::scenario::{Scenario, axle_events};
+use study::{Scenario, axle_events};
 
 /// The element classes, with their variant.
 pub const CLASSES: [(&str, trolleybus::Variant); 4] = [
@@ -104,11 +104,7 @@ pub struct Influence {
     pub rankings: Vec<Ranking>,
 }
 
-fn quantities(
-    h: &History,
-    sc: &Scenario,
-    events: &[crate::scenario::AxleEvent],
-) -> Result<Quantities> {
+fn quantities(h: &History, sc: &Scenario, events: &[study::AxleEvent]) -> Result<Quantities> {
     // The study's metric definitions, one history at a time (O(N); no comparison
     // of the run with itself).
     let mut metrics = BTreeMap::new();
@@ -119,7 +115,7 @@ fn quantities(
         })?;
         metrics.insert(
             c,
-            crate::report::coord_metrics(&h.t, v, events, c, "multibody", sc.t_end)?,
+            study::coord_metrics(&h.t, v, events, c, "multibody", sc.t_end)?,
         );
     }
     let m = |c: &str| &metrics[c];

@@ -2,7 +2,8 @@
 
 use crate::cli::{Common, ModesArgs};
 use crate::error::{CliError, Result};
-use crate::models::{self, ModeRow};
+use crate::models;
+use study::ModeRow;
 
 /// The modes of both models; the nonlinear column is `Err` with its reason when the
 /// multibody model cannot provide them.

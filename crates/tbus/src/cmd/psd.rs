@@ -4,7 +4,6 @@ use std::fmt::Write as _;
 
 use crate::cli::PsdArgs;
 use crate::error::{CliError, Result};
-use crate::history::History;
 
 /// The default segment: the largest power of two that fits four times in the
 /// record (≥ 7 averages at 50 % overlap), at least 2 samples.
@@ -18,7 +17,7 @@ fn default_segment(len: usize) -> usize {
 
 /// `tbus psd FILE [--columns a,b] [--segment N] [--out FILE]`.
 pub fn run(a: &PsdArgs) -> Result<String> {
-    let h = History::read(&a.file)?;
+    let h = crate::history::read(&a.file)?;
     let file = a.file.display().to_string();
     let fs = ride::rate_from_times(&h.t).map_err(CliError::model(format!("{file}: column t")))?;
     let names: Vec<String> = if a.columns.is_empty() {

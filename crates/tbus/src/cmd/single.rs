@@ -3,7 +3,7 @@
 use crate::cli::{Common, LinearArgs, MbsArgs};
 use crate::error::{CliError, Result};
 use crate::models;
-use crate::scenario::Scenario;
+use study::Scenario;
 
 /// `tbus linear [--params FILE] [--out FILE]`.
 pub fn linear(sc: &Scenario, c: &Common, a: &LinearArgs) -> Result<String> {
@@ -22,11 +22,10 @@ pub fn linear(sc: &Scenario, c: &Common, a: &LinearArgs) -> Result<String> {
         // Written row by row from the history, never built as text.
         let mut file = crate::output::StreamFile::create(&a.out)?;
         let names: Vec<&str> = h.names.iter().map(String::as_str).collect();
-        h.write_csv(&names, &mut file)
-            .map_err(|source| CliError::Write {
-                path: a.out.clone(),
-                source,
-            })?;
+        crate::history::write_csv(&h, &names, &mut file).map_err(|source| CliError::Write {
+            path: a.out.clone(),
+            source,
+        })?;
         file.finish()?;
         h.len()
     };

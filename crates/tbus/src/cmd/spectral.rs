@@ -11,7 +11,6 @@ use serde::Serialize;
 use crate::cli::{Common, FrfArgs, FrfModels, SpectralArgs};
 use crate::error::{CliError, Result};
 use crate::models;
-use crate::scenario::Scenario;
 
 const COORDS: [(&str, &str); 7] = [
     ("phi", "rad"),
@@ -143,7 +142,7 @@ pub fn spectral(c: &Common, a: &SpectralArgs) -> Result<String> {
             reason: format!("{} frequencies: at least 2 needed", a.points),
         });
     }
-    let sc = Scenario::from_common(c)?;
+    let sc = crate::scenario::from_common(c)?;
     let (m, layout) = model(c)?;
     let pts = points(&m, &layout);
     let road = linear7::RoadPsd {
@@ -609,7 +608,7 @@ fn log_log_svg(
 /// `tbus frf [--model linear|nonlinear|both] [--input in-phase|anti-phase|tyre:NAME]
 /// [--points N] [--out FILE] [--svg FILE]`.
 pub fn frf(c: &Common, a: &FrfArgs) -> Result<String> {
-    let sc = Scenario::from_common(c)?;
+    let sc = crate::scenario::from_common(c)?;
     if a.points < 2 {
         return Err(CliError::Option {
             name: "points",

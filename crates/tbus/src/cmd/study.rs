@@ -6,9 +6,9 @@ use std::time::Instant;
 use crate::cli::{Common, StudyArgs};
 use crate::error::{CliError, Result};
 use crate::models;
-use crate::report::{self, Modes, Report};
-use crate::scenario::{AxleEvent, Scenario, axle_events};
+use crate::report;
 use crate::svg::{Band, Figure, Panel, Series};
+use study::{AxleEvent, Modes, Report, Scenario, axle_events};
 
 /// The plotted coordinates with the paper's figure numbers and titles.
 pub const FIGURES: [(&str, u32, &str); 4] = [
@@ -231,7 +231,7 @@ pub fn compute(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Computed
 /// Runs a prepared study: the linear model on a thread of its own, the 29-body
 /// model on this one, the modes beside them; every output sample of both (time,
 /// linear row, nonlinear row: the columns of [`Prepared`]) goes, as the
-/// simulation reaches it, to the report's accumulators ([`crate::pass`]), to the
+/// simulation reaches it, to the report's accumulators ([`study::StudyPass`]), to the
 /// figures' reducers and to `sink` (the CSV files). Nothing grows with the
 /// record but the output grid itself.
 pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Result<Computed> {
@@ -257,7 +257,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
     let non_passage = sc.passage(tb.road_tyres())?;
     let events = axle_events(&passage, sc.t_end);
     let times = sc.times();
-    let mut pass = crate::pass::StudyPass::new(sc, &events, samples)?;
+    let mut pass = study::StudyPass::new(sc, &events, samples)?;
     let az = models::comfort_channels(&layout);
     let lin_static: Vec<(String, f64)> = layout
         .tyres
@@ -271,7 +271,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
         .map(|(n, _, f)| (n.clone(), *f))
         .collect();
     let mut ride_acc = [
-        crate::pass::RideAcc::new(
+        study::RideAcc::new(
             &lin_columns,
             sc.sample_rate,
             &az,
@@ -279,7 +279,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
             false,
             "linear",
         )?,
-        crate::pass::RideAcc::new(
+        study::RideAcc::new(
             &non_columns,
             sc.sample_rate,
             &az,
@@ -443,15 +443,16 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
     crate::checks::stable(&modes.linear, "linear 7-DOF model")?;
     crate::checks::stable(&modes.nonlinear, "29-body model")?;
     pb.inc(1);
-    let coverage = report::Coverage {
+    let coverage = study::Coverage {
         paper_track: sc.track == road::Track::skoda_vyzkum(),
-        last_obstacle_end: crate::scenario::last_obstacle_end(&passage),
+        last_obstacle_end: study::last_obstacle_end(&passage),
         t_end: sc.t_end,
     };
     let mut timing = BTreeMap::new();
     timing.insert("linear_s".to_string(), t_lin);
     timing.insert("nonlinear_s".to_string(), t_non);
     let mut r = pass.report(sc, coverage, events, modes, timing)?;
+    r.warnings = crate::warn::all();
     let [lin_ride, non_ride] = ride_acc;
     for (model, acc) in [("linear", lin_ride), ("nonlinear", non_ride)] {
         let (comfort, loads) = acc.finish()?;

@@ -49,7 +49,7 @@ use crate::cli::{Common, MergeArgs, SweepAction, SweepArgs, SweepModels};
 use crate::error::{CliError, Result};
 use crate::history::History;
 use crate::models;
-use crate::scenario::{AxleEvent, Scenario, axle_events};
+use study::{AxleEvent, Scenario, axle_events};
 
 /// A parsed `--param`.
 #[derive(Debug, Clone)]
@@ -210,7 +210,7 @@ fn metrics_row(h: &History, sc: &Scenario, events: &[AxleEvent], model: &str) ->
             context: format!("{model} model"),
             reason: format!("no column `{c}` in its history"),
         })?;
-        let m = crate::report::coord_metrics(&h.t, v, events, c, model, sc.t_end)?;
+        let m = study::coord_metrics(&h.t, v, events, c, model, sc.t_end)?;
         max_abs.push(m.max_abs);
         rate.push(m.decay.envelope_rate.unwrap_or(f64::NAN));
     }

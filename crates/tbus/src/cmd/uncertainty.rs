@@ -18,8 +18,8 @@ use rayon::prelude::*;
 use crate::cli::{Common, SamplingMethod, UncertaintyArgs, UncertaintyModels};
 use crate::error::{CliError, Result};
 use crate::models;
-use crate::scenario::Scenario;
 use crate::uncertainty::{Context, Plan, Settings, aggregate, summary};
+use study::Scenario;
 
 /// The study's settings from the command's options.
 #[must_use]

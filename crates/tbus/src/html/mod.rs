@@ -41,7 +41,7 @@
 //!   θ, z and the seat acceleration for both models.
 //! * `modes`: both models' modes, the 7-DOF shapes and the 29-body shapes
 //!   projected onto the seven coordinates, and the match by shape
-//!   ([`crate::report::match_modes`]).
+//!   ([`study::match_modes`]).
 //!
 //! * PSD plots (`group: "psd"`) of every channel but the contact flags, both
 //!   models, computed here (`ride::welch`) — derived data, not in any CSV.
@@ -337,7 +337,7 @@ pub fn from_run_dir(dir: &Path, c: &crate::cli::Common) -> Result<String> {
             reason: "not a directory (expected the output directory of `tbus study`)".into(),
         });
     }
-    let read = |name: &str| History::read(&dir.join(name));
+    let read = |name: &str| crate::history::read(&dir.join(name));
     let report_path = dir.join("report.json");
     let text = crate::output::read_text(&report_path)?;
     let report: Value = serde_json::from_str(&text).map_err(|e| CliError::Model {
@@ -418,9 +418,9 @@ fn extras_for(c: &crate::cli::Common, _report: &Value, t: &[f64]) -> Result<Extr
     let params = crate::models::derive_params(&data)?;
     let lin = crate::models::linear_model(&params)?;
     let tb = crate::models::trolleybus_model(&data, trolleybus::Variant::Nonlinear)?;
-    let sc = crate::scenario::Scenario::from_common(c)?;
+    let sc = crate::scenario::from_common(c)?;
     let passage = sc.passage(tb.road_tyres())?;
-    let mut modes = crate::report::Modes {
+    let mut modes = study::Modes {
         linear: crate::models::linear_modes(&lin),
         nonlinear: crate::models::trolleybus_modes(&tb)?,
         pairs: Vec::new(),
@@ -654,7 +654,7 @@ mod tests {
         let tb = trolleybus::Trolleybus::build(&data, trolleybus::Variant::Nonlinear).unwrap();
         let seven = seven_dof_modes(&lin);
         let body = body_modes_on_seven(&tb).unwrap();
-        let pairs = crate::report::match_modes(
+        let pairs = study::match_modes(
             &seven
                 .iter()
                 .map(|m| (m.shape, m.overdamped))

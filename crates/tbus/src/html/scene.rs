@@ -341,7 +341,7 @@ pub fn scene(
 #[derive(Debug, Clone)]
 pub struct SevenShape {
     /// Frequency, damping and dominant coordinate.
-    pub row: crate::models::ModeRow,
+    pub row: study::ModeRow,
     /// A pair of real roots.
     pub overdamped: bool,
     /// Shape over [φ, θ, z, z1, z2, z3, φ3].
@@ -509,7 +509,7 @@ pub fn body_modes_on_seven(tb: &trolleybus::Trolleybus) -> Result<Vec<SevenShape
             0.0
         };
         out.push(SevenShape {
-            row: crate::models::ModeRow {
+            row: study::ModeRow {
                 frequency_hz: m.frequency,
                 damped_hz: m.damped_frequency,
                 damping_ratio: m.damping_ratio,
@@ -536,7 +536,7 @@ pub fn seven_dof_modes(model: &linear7::Model) -> Vec<SevenShape> {
         .modes()
         .iter()
         .map(|m| SevenShape {
-            row: crate::models::ModeRow {
+            row: study::ModeRow {
                 frequency_hz: m.undamped_hz,
                 damped_hz: m.damped_hz,
                 damping_ratio: m.damping_ratio,
@@ -568,7 +568,7 @@ pub fn extras(
     lin: &linear7::Model,
     passage: &road::Passage,
     t: &[f64],
-    modes: &mut crate::report::Modes,
+    modes: &mut study::Modes,
     body: Vec<SevenShape>,
 ) -> Result<Extras> {
     let frames: Vec<f64> = frame_indices(t).iter().map(|&i| t[i]).collect();
@@ -588,7 +588,7 @@ pub fn extras(
         .iter()
         .map(|m| (m.shape, m.visibility, m.overdamped))
         .collect();
-    let pairs = crate::report::match_modes(&lin_shapes, &non_shapes, &w);
+    let pairs = study::match_modes(&lin_shapes, &non_shapes, &w);
     if lines_up {
         modes.pairs = pairs.clone();
     }
@@ -676,7 +676,7 @@ pub fn extras(
                  seven-coordinate part is below {} of the largest are local and listed unmatched. \
                  Click a row to animate it: solid the 29-body mode, ghost the 7-DOF mode (largest \
                  motion 5 cm, 1.5 s per cycle).",
-                w[0], w[1], crate::report::VISIBLE_SHARE
+                w[0], w[1], study::VISIBLE_SHARE
             ),
         })),
     })

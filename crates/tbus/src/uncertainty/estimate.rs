@@ -7,7 +7,7 @@ use trolleybus::uncertainty::Uncertainty;
 
 use super::{CONFIDENCE, Control, Distribution, Drivers, Fraction, Influence, Margin};
 use crate::error::{CliError, Result};
-use crate::report::{SIMILAR_CORRELATION, SIMILAR_EXTREME_RATIO};
+use study::{SIMILAR_CORRELATION, SIMILAR_EXTREME_RATIO};
 
 pub(super) fn unit_of(metric: &str) -> &'static str {
     if metric.ends_with("max_abs") {
@@ -299,7 +299,7 @@ impl Criterion {
 }
 
 /// The criteria of conclusion `k` (0-based, [`super::CONCLUSIONS`] order), the
-/// same tests as [`crate::report::conclusions`] written on the sample's metrics: a
+/// same tests as [`study::conclusions`] written on the sample's metrics: a
 /// conclusion holds when every criterion passes. Decay rates are compared as the
 /// ratio nonlinear/linear (the same test for positive rates).
 #[must_use]

@@ -13,7 +13,7 @@
 //! 2. [`Context::evaluate`] / [`Context::evaluate_linear`]: one vehicle, both
 //!    models (or the 7-DOF model alone) on the scenario of the common options,
 //!    to its headline metrics, the paper's four conclusions as
-//!    [`crate::report::conclusions`] decides them and, with rankings, the four
+//!    [`study::conclusions`] decides them and, with rankings, the four
 //!    influence rankings of `tbus influence` (four more 29-body runs per vehicle).
 //!    A failure or panic is the sample's one-line message, never an error.
 //! 3. [`aggregate`]: the fractions with Wilson intervals, the metric
@@ -41,8 +41,8 @@ use trolleybus::uncertainty::Uncertainty;
 use crate::error::{CliError, Result};
 use crate::history::History;
 use crate::models;
-use crate::report::{self, Coverage, Modes};
-use crate::scenario::{AxleEvent, Scenario, axle_events, last_obstacle_end};
+use study::{AxleEvent, Scenario, axle_events, last_obstacle_end};
+use study::{Coverage, Modes};
 
 pub use estimate::{Compare, Criterion, criteria, drivers, fraction};
 pub use write::{histogram_svg, markdown, samples_csv};
@@ -122,7 +122,7 @@ pub const CONFIDENCE: f64 = 0.95;
 /// Coordinates whose metrics are reported (the paper's plotted ones).
 const COORDS: [&str; 4] = ["z", "z1", "z2", "z3"];
 
-/// Short names of the paper's four conclusions, in [`report::conclusions`] order.
+/// Short names of the paper's four conclusions, in [`study::conclusions`] order.
 pub const CONCLUSIONS: [&str; 4] = [
     "conclusion 1 (nonlinear extremes are higher)",
     "conclusion 2 (unsprung decay is slower in the nonlinear model)",
@@ -293,7 +293,7 @@ impl Context {
             nonlinear: vec![],
             pairs: vec![],
         };
-        let r = report::build(
+        let r = study::build(
             &sc,
             coverage,
             events.clone(),
@@ -304,7 +304,7 @@ impl Context {
         )?;
         for c in COORDS {
             let Some(p) = r.metrics.get(c) else { continue };
-            let rate = |d: &report::Decay| d.envelope_rate.unwrap_or(f64::NAN);
+            let rate = |d: &study::Decay| d.envelope_rate.unwrap_or(f64::NAN);
             metrics.insert(format!("{c}.linear_max_abs"), p.linear.max_abs);
             metrics.insert(format!("{c}.nonlinear_max_abs"), p.nonlinear.max_abs);
             metrics.insert(format!("{c}.linear_rate"), rate(&p.linear.decay));
@@ -366,16 +366,16 @@ fn coord(
     events: &[AxleEvent],
     sc: &Scenario,
     model: &str,
-) -> Result<report::CoordMetrics> {
+) -> Result<study::CoordMetrics> {
     let v = h.column(c).ok_or_else(|| CliError::Model {
         context: format!("{model} model"),
         reason: format!("no column `{c}` in its history"),
     })?;
-    report::coord_metrics(&h.t, v, events, c, model, sc.t_end)
+    Ok(study::coord_metrics(&h.t, v, events, c, model, sc.t_end)?)
 }
 
 /// The four quantities of `tbus influence` (sprung and mean unsprung extreme and
-/// decay rate), by the same definitions (`report::coord_metrics`).
+/// decay rate), by the same definitions (`study::coord_metrics`).
 fn quantities(h: &History, sc: &Scenario, events: &[AxleEvent]) -> Result<[f64; 4]> {
     let mut m = Vec::new();
     for c in COORDS {

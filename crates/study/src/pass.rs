@@ -1,21 +1,22 @@
 //! The study's metrics accumulated row by row, in memory independent of the
 //! record length: a study feeds its rows here as the models compute them, and
 //! the whole-history functions ([`coord_metrics`], [`ride_figures`],
-//! [`crate::report::build`]) feed theirs, so both give the same numbers.
+//! [`crate::build`]) feed theirs, so both give the same numbers.
 //!
 //! What is kept: running extremes, RMS and difference sums
 //! ([`compare::stream`]), a ±0.2 s lag window for the time shift, the weighted
 //! comfort and wheel-load accumulators ([`ride::stream`]), and the samples of the
 //! decay windows only (the final free window of the body coordinates, at most
 //! [`DECAY_WINDOW_MAX`] long, and the unsprung windows of at most
-//! [`crate::report::UNSPRUNG_WINDOW`] each), which the track's obstacles bound,
-//! not the record length.
+//! [`crate::UNSPRUNG_WINDOW`] each), which the track's obstacles bound,
+//! not the record length. The windows and the decay fit are defined in the
+//! [`crate::report`] module's documentation.
 
 use std::collections::BTreeMap;
 
 use compare::{DifferenceAcc, ExtremesAcc, RmsAcc, TimeShiftAcc};
 
-use crate::error::{CliError, Result};
+use crate::error::{Result, StudyError};
 use crate::history::{History, STUDY_COLUMNS};
 use crate::report::{
     Comfort, ComfortTable, CoordMetrics, Coverage, Decay, Load, LoadTable, Modes, PEAK_FLOOR,
@@ -38,9 +39,9 @@ const SPRUNG: [&str; 3] = ["phi", "theta", "z"];
 
 /// The column `c` of `h` (an error naming the model if it is missing).
 pub fn column<'a>(h: &'a History, c: &str, model: &str) -> Result<&'a [f64]> {
-    h.column(c).ok_or_else(|| CliError::Model {
-        context: format!("{model} model"),
-        reason: format!("no column `{c}` in its history"),
+    h.column(c).ok_or_else(|| StudyError::MissingColumn {
+        model: model.to_string(),
+        column: c.to_string(),
     })
 }
 
@@ -69,7 +70,7 @@ fn detrend(t: &[f64], v: &[f64], width: f64) -> Vec<f64> {
 }
 
 fn decay_in(t: &[f64], v: &[f64], t0: f64, t1: f64, detrend_width: Option<f64>) -> Result<Decay> {
-    let (tw, vw) = compare::window(t, v, t0, t1).map_err(CliError::compare("decay window"))?;
+    let (tw, vw) = compare::window(t, v, t0, t1).map_err(StudyError::compare("decay window"))?;
     let vw: Vec<f64> = match detrend_width {
         Some(w) => detrend(tw, vw, w),
         None => vw.to_vec(),
@@ -145,8 +146,10 @@ pub struct CoordAcc {
 }
 
 impl CoordAcc {
-    /// An accumulator for coordinate `c` of a run to `t_end` (s) with the axle
-    /// `events` (module docs of [`crate::report`] for the windows).
+    /// An accumulator for coordinate `c` (a name of [`STUDY_COLUMNS`]: `phi`,
+    /// `theta` and `z` are the body's, the others unsprung) of a run to `t_end`
+    /// (s) with the axle `events` (module docs of [`crate::report`] for the
+    /// windows).
     pub fn new(c: &str, events: &[AxleEvent], t_end: f64) -> Self {
         let plan = if SPRUNG.contains(&c) {
             let t0 = events.iter().map(|e| e.t1).fold(0.0, f64::max);
@@ -191,11 +194,11 @@ impl CoordAcc {
         let e = self
             .ext
             .finish()
-            .map_err(CliError::compare(ctx(model, c)))?;
+            .map_err(StudyError::compare(ctx(model, c)))?;
         let rms = self
             .rms
             .finish()
-            .map_err(CliError::compare(ctx(model, c)))?;
+            .map_err(StudyError::compare(ctx(model, c)))?;
         let (t, v) = (&self.kept.0, &self.kept.1);
         let decay = match &self.plan {
             DecayPlan::One(a, b, d) => decay_in(t, v, *a, *b, *d)?,
@@ -228,8 +231,9 @@ impl CoordAcc {
     }
 }
 
-/// The metrics of one coordinate `c` of one history (extremes, RMS, decay as in
-/// the module documentation of [`crate::report`]); `model` names it in errors.
+/// The metrics of one coordinate `c` of one history (times `t` in s, values `v`
+/// in m or rad; extremes, RMS, decay as in the module documentation of
+/// [`crate::report`]); `model` names it in errors.
 pub fn coord_metrics(
     t: &[f64],
     v: &[f64],
@@ -266,7 +270,9 @@ pub struct StudyPass {
 }
 
 impl StudyPass {
-    /// A pass over the `n` samples of `sc`'s output grid with the axle `events`.
+    /// A pass over the `n` samples of `sc`'s output grid ([`Scenario::times`])
+    /// with the axle `events` ([`crate::axle_events`] of the linear model's
+    /// passage).
     pub fn new(sc: &Scenario, events: &[AxleEvent], n: usize) -> Result<Self> {
         // The whole-history search took its step from the grid's ends; the grid
         // is i/fs, so its last time is (n − 1)/fs.
@@ -313,7 +319,9 @@ impl StudyPass {
         }
     }
 
-    /// The report of the run (no ride figures yet: [`RideAcc`] adds them).
+    /// The report of the run: metrics, windows and the paper's conclusions
+    /// decided ([`crate::conclusions`]); no ride figures yet ([`RideAcc`] gives
+    /// them) and no warnings (a caller with some adds them).
     pub fn report(
         &self,
         sc: &Scenario,
@@ -329,7 +337,7 @@ impl StudyPass {
             let d = p
                 .diff
                 .finish()
-                .map_err(CliError::compare(format!("difference of {c}")))?;
+                .map_err(StudyError::compare(format!("difference of {c}")))?;
             let shift = p
                 .shift
                 .as_ref()
@@ -408,15 +416,16 @@ impl RideAcc {
             names
                 .iter()
                 .position(|n| n == c)
-                .ok_or_else(|| CliError::Model {
-                    context: format!("{model} model"),
-                    reason: format!("no column `{c}` in its history"),
+                .ok_or_else(|| StudyError::MissingColumn {
+                    model: model.to_string(),
+                    column: c.to_string(),
                 })
         };
         let ride_err = |what: String| {
-            move |e: ride::RideError| CliError::Model {
-                context: format!("{model} model, {what}"),
-                reason: e.to_string(),
+            move |source: ride::RideError| StudyError::Ride {
+                model: model.to_string(),
+                what,
+                source,
             }
         };
         let comfort = if fs >= 2.5 * 100.0 {
@@ -472,10 +481,11 @@ impl RideAcc {
     pub fn finish(self) -> Result<(Option<ComfortTable>, LoadTable)> {
         let model = self.model;
         let ride_err = |what: &str| {
-            let context = format!("{model} model, {what}");
-            move |e: ride::RideError| CliError::Model {
-                context,
-                reason: e.to_string(),
+            let (model, what) = (model.clone(), what.to_string());
+            move |source: ride::RideError| StudyError::Ride {
+                model,
+                what,
+                source,
             }
         };
         let comfort = match self.comfort {
