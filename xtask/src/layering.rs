@@ -3,7 +3,9 @@
 //! The rules are the invariants of `docs/ARCHITECTURE.md`, section "Layering":
 //! `road` depends on no workspace crate; `linear7` and `mbs` only on `road`;
 //! `compare`, `ride` and `sensitivity` on none; `trolleybus` on `road`, `mbs` and `linear7` but
-//! never on the command-line crate. Every dependency kind counts (normal, build and dev): a
+//! never on the command-line crate; `study` (the study's scenario, metrics and verdicts) on
+//! `road`, `mbs`, `trolleybus`, `compare` and `ride`, never on the command-line crate.
+//! Every dependency kind counts (normal, build and dev): a
 //! cross-validation test that needs two crates lives in the top-level `tests/`.
 //!
 //! Within a crate, [`MODULE_RULES`] keep layers of modules apart: the force
@@ -27,6 +29,7 @@ pub const RULES: &[(&str, &[&str])] = &[
     ("ride", &[]),
     ("sensitivity", &[]),
     ("trolleybus", &["road", "mbs", "linear7"]),
+    ("study", &["road", "mbs", "trolleybus", "compare", "ride"]),
     ("xtask", &[]),
 ];
 
@@ -370,6 +373,20 @@ mod tests {
         let m = meta(&[("trolleybus", &[("tbus", None)]), ("tbus", &[])]);
         let err = check_edges(&workspace_edges(&m).unwrap()).unwrap_err();
         assert!(err.contains("`trolleybus` -> `tbus`"), "{err}");
+    }
+
+    #[test]
+    fn study_on_the_command_line_crate_fails() {
+        let m = meta(&[
+            (
+                "study",
+                &[("road", None), ("compare", None), ("tbus", Some("dev"))],
+            ),
+            ("tbus", &[("study", None)]),
+        ]);
+        let err = check_edges(&workspace_edges(&m).unwrap()).unwrap_err();
+        assert!(err.contains("`study` -> `tbus` (dev dependency)"), "{err}");
+        assert!(!err.contains("`study` -> `road`"), "{err}");
     }
 
     #[test]

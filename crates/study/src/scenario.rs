@@ -315,3 +315,84 @@ pub fn axle_events(p: &Passage, t_end: f64) -> Vec<AxleEvent> {
     out.sort_by(|a, b| a.t0.total_cmp(&b.t0));
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper(t_end: Option<f64>) -> Result<Scenario> {
+        Scenario::new(
+            Track::skoda_vyzkum(),
+            "paper",
+            40.0,
+            200.0,
+            t_end,
+            Integrator::default(),
+        )
+    }
+
+    #[test]
+    fn default_end_time_and_events_follow_the_track_geometry() {
+        // Obstacle II is a circular segment h = 0.060 m, R = 0.551 m: half chord
+        // √(h(2R − h)) ≈ 0.25004 m, crests at 10, 30, 50 m; the rear axle is 5.70 m
+        // behind the front one. At v = 40/3.6 m/s the rear tyres leave the last
+        // obstacle at (50 + half + 5.70)/v; the default end adds 3.5 s, rounded up.
+        let half = (0.060_f64 * (2.0 * 0.551 - 0.060)).sqrt();
+        let tyres = road::samples::trolleybus_tyres();
+        let sc = paper(None).unwrap().with_tyres(&tyres).unwrap();
+        let v = 40.0 / 3.6;
+        let p = sc.passage(tyres).unwrap();
+        // The support times are x / v of exact breakpoints: to rounding (1e-12 s).
+        let last = (50.0 + half + 5.70) / v;
+        assert!((last_obstacle_end(&p) - last).abs() < 1e-12);
+        assert!((sc.t_end - (last + DECAY_TIME).ceil()).abs() < 1e-12);
+        let ev = axle_events(&p, sc.t_end);
+        assert_eq!(ev.len(), 6, "{ev:?}");
+        let front: Vec<&AxleEvent> = ev.iter().filter(|e| e.axle == "front").collect();
+        assert_eq!(front.len(), 3);
+        for (e, crest) in front.iter().zip([10.0, 30.0, 50.0]) {
+            assert!((e.t0 - (crest - half) / v).abs() < 1e-12, "{e:?}");
+            assert!((e.t1 - (crest + half) / v).abs() < 1e-12, "{e:?}");
+        }
+        // The output grid i/fs reaches t_end exactly when t_end·fs is whole.
+        let t = sc.times();
+        assert_eq!(t.len(), (sc.t_end * 200.0).round() as usize + 1);
+        assert!((t[t.len() - 1] - sc.t_end).abs() < 1e-12);
+    }
+
+    #[test]
+    fn settings_outside_their_ranges_name_the_setting_and_the_range() {
+        let e = |speed, fs, t_end, rtol| {
+            let i = Integrator {
+                rtol,
+                ..Integrator::default()
+            };
+            Scenario::new(Track::skoda_vyzkum(), "p", speed, fs, t_end, i)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            e(250.0, 200.0, None, 1e-6),
+            "invalid speed_kmh: 250 km/h is outside (0, 200] km/h"
+        );
+        assert_eq!(
+            e(40.0, 5.0, None, 1e-6),
+            "invalid sample_rate: 5 Hz is outside [10, 20000] Hz"
+        );
+        assert_eq!(
+            e(40.0, 200.0, Some(f64::NAN), 1e-6),
+            "invalid t_end: NaN s is outside (0, 600] s"
+        );
+        assert_eq!(
+            e(40.0, 200.0, None, 1e-14),
+            "invalid rtol: 1e-14 is outside [1e-13, 0.01]"
+        );
+        // 0.01 s at 100 Hz: the samples 0 and 0.01 s only.
+        assert_eq!(
+            e(40.0, 100.0, Some(0.01), 1e-6),
+            "0.01 s at 100 Hz gives 2 output samples; a history needs at least 3"
+        );
+        assert!(e(40.0, 20000.0, Some(300.0), 1e-6).contains("more than 5 million"));
+        assert!(paper(Some(2.0)).is_ok());
+    }
+}

@@ -20,7 +20,9 @@
 //! The binary (`src/main.rs`) only parses the arguments and maps the result to an
 //! exit status; everything it runs is here, so the Python bindings (`crates/tbus-py`)
 //! drive the same code paths as the command line and get identical results. The
-//! modules are the program's internals, not a stable API.
+//! modules are the program's internals, not a stable API; the study's scenario,
+//! metrics and the paper's conclusions are the documented library `study`, which
+//! this program calls.
 
 #[doc(hidden)]
 pub mod checks;
