@@ -20,7 +20,9 @@
 //! The binary (`src/main.rs`) only parses the arguments and maps the result to an
 //! exit status; everything it runs is here, so the Python bindings (`crates/tbus-py`)
 //! drive the same code paths as the command line and get identical results. The
-//! modules are the program's internals, not a stable API.
+//! modules are the program's internals, not a stable API; the study's scenario,
+//! metrics and the paper's conclusions are the documented library `study`, which
+//! this program calls.
 
 #[doc(hidden)]
 pub mod checks;
@@ -45,8 +47,6 @@ pub mod models;
 #[doc(hidden)]
 pub mod output;
 #[doc(hidden)]
-pub mod pass;
-#[doc(hidden)]
 pub mod progress;
 #[doc(hidden)]
 pub mod provenance;
@@ -64,7 +64,6 @@ pub mod warn;
 use crate::cli::{Cli, Command, StudyArgs};
 use crate::error::Result;
 use crate::output::OutKind;
-use crate::scenario::Scenario;
 
 /// Runs one parsed command line; the text returned is what the program prints.
 pub fn run(cli: Cli) -> Result<String> {
@@ -117,7 +116,7 @@ pub fn run(cli: Cli) -> Result<String> {
         }
         None => None,
     };
-    let sc = || Scenario::from_common(&cli.common);
+    let sc = || scenario::from_common(&cli.common);
     match &command {
         Command::Study(a) => cmd::study::run(&sc()?, &cli.common, a),
         Command::Linear(a) => cmd::single::linear(&sc()?, &cli.common, a),
