@@ -8,7 +8,7 @@
 //! M δq̈ + B δq̇ + K δq = K_r h + B_r ḣ
 //! ```
 //!
-//! M, B, K are [`linearize`]'s (the same matrices the modes come from); the
+//! M, B, K are [`linearize`](crate::linearize)'s (the same matrices the modes come from); the
 //! road-input matrices are `K_r = ∂Q/∂h`, `B_r = ∂Q/∂ḣ` (n × m, one column
 //! per road tyre name, [`Model::road_tyre_names`] in order of first
 //! appearance), by central differences of the generalised forces with the
@@ -24,21 +24,39 @@
 //!
 //! gives the complex amplitudes x of δq and y of every output.
 //!
+//! **Element states** (a Maxwell damper's z, [`Model::n_states`]) enter as in
+//! [`linearize_states`]: with ζ the complex amplitude of δz and s = iω,
+//!
+//! ```text
+//! [ Z(ω)               K_z     ] [x]   [ (K_r + s B_r) u ]
+//! [ −(R_q + s R_v)   s I − R_z ] [ζ] = [ (S_h + s S_ḣ) u ],
+//! y = (C_q + s C_q̇) x + C_z ζ + (D_h + s D_ḣ) u,
+//! ```
+//!
+//! `K_z = −∂Q/∂z`, `R_· = ∂ż/∂·` about z at its equilibrium for q, the
+//! road-input rows `S_h = ∂ż/∂h`, `S_ḣ = ∂ż/∂ḣ` and the output rows
+//! `C_z = ∂y/∂z` by the same central differences; every other derivative
+//! is taken with z held there. The system is solved per frequency (faer's
+//! partial-pivoting LU); without element states it is `Z(ω) x = (K_r + iω
+//! B_r) u` alone.
+//!
 //! **Piecewise-linear laws** (damper tables with a node at zero rate, stops
 //! at their contact point) linearise by the central difference that straddles
 //! the kink: the *mean* of the two one-sided slopes (for a damper table with
 //! a node at v = 0, (c_rebound + c_compression)/2). Smooth laws (pchip
 //! tables, polynomial tyres) linearise to their tangent, with differencing
-//! error O(h²). The step is the one [`linearize`] uses, so M, B, K and the
+//! error O(h²). The step is the one [`linearize`](crate::linearize) uses, so M, B, K and the
 //! input and output rows are consistent. A tyre is in contact if it is loaded
 //! at q (the linearisation does not represent lift-off).
 
+use faer::Mat;
+use faer::linalg::solvers::Solve;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::error::{MbsError, Result};
 use crate::model::Model;
 use crate::road_input::RoadInput;
-use crate::solve::linearisation::{Linearization, linearize};
+use crate::solve::linearisation::{Linearization, linearize_states};
 use crate::solve::statics::fd_step;
 use crate::solve::system::{ContactMode, Evaluation, System};
 
@@ -48,13 +66,15 @@ use crate::solve::system::{ContactMode, Evaluation, System};
 const RATE_STEP: f64 = 1e-6;
 
 /// Linear rows of one output quantity (over all element channels):
-/// `y ≈ q·δq + qd·δq̇ + h·h + hd·ḣ`.
+/// `y ≈ q·δq + qd·δq̇ + z·δz + h·h + hd·ḣ`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputRows {
     /// ∂y/∂q (channels × coordinates).
     pub q: DMatrix<f64>,
     /// ∂y/∂q̇ (channels × coordinates).
     pub qd: DMatrix<f64>,
+    /// ∂y/∂z (channels × element states; no columns without states).
+    pub z: DMatrix<f64>,
     /// ∂y/∂h (channels × road tyres).
     pub h: DMatrix<f64>,
     /// ∂y/∂ḣ (channels × road tyres).
@@ -62,26 +82,33 @@ pub struct OutputRows {
 }
 
 impl OutputRows {
-    fn zeros(nc: usize, n: usize, m: usize) -> OutputRows {
+    fn zeros(nc: usize, n: usize, nz: usize, m: usize) -> OutputRows {
         OutputRows {
             q: DMatrix::zeros(nc, n),
             qd: DMatrix::zeros(nc, n),
+            z: DMatrix::zeros(nc, nz),
             h: DMatrix::zeros(nc, m),
             hd: DMatrix::zeros(nc, m),
         }
     }
 
-    /// Complex amplitudes of the outputs for state amplitude `x` and road `u` at ω.
+    /// Complex amplitudes of the outputs for coordinate amplitude `x`,
+    /// element-state amplitude `zeta` and road `u` at ω.
     fn apply(
         &self,
         omega: f64,
         x: &DVector<Complex<f64>>,
+        zeta: &DVector<Complex<f64>>,
         u: &DVector<Complex<f64>>,
     ) -> Vec<Complex<f64>> {
         let iw = Complex::new(0.0, omega);
         let cx = self.q.map(|v| Complex::new(v, 0.0)) + self.qd.map(|v| iw * v);
         let du = self.h.map(|v| Complex::new(v, 0.0)) + self.hd.map(|v| iw * v);
-        (cx * x + du * u).iter().copied().collect()
+        let mut y = cx * x + du * u;
+        if !zeta.is_empty() {
+            y += self.z.map(|v| Complex::new(v, 0.0)) * zeta;
+        }
+        y.iter().copied().collect()
     }
 }
 
@@ -97,6 +124,21 @@ pub struct RoadLinearization {
     pub kr: DMatrix<f64>,
     /// ∂Q/∂ḣ (n × m; N·s/m or N·m·s/m).
     pub br: DMatrix<f64>,
+    /// Element states of the operating point (their equilibrium at q;
+    /// empty without element states).
+    pub z: Vec<f64>,
+    /// `K_z = −∂Q/∂z` (n × states).
+    pub kz: DMatrix<f64>,
+    /// `R_q = ∂ż/∂q` (states × n).
+    pub rq: DMatrix<f64>,
+    /// `R_v = ∂ż/∂q̇` (states × n).
+    pub rv: DMatrix<f64>,
+    /// `R_z = ∂ż/∂z` (states × states).
+    pub rz: DMatrix<f64>,
+    /// `S_h = ∂ż/∂h` (states × m).
+    pub sh: DMatrix<f64>,
+    /// `S_ḣ = ∂ż/∂ḣ` (states × m).
+    pub shd: DMatrix<f64>,
     /// Element channel deflections (m or rad).
     pub deflection: OutputRows,
     /// Element channel rates (m/s or rad/s).
@@ -112,6 +154,8 @@ pub struct Response {
     pub q: Vec<Complex<f64>>,
     /// δq̈ = −ω² δq.
     pub qdd: Vec<Complex<f64>>,
+    /// δz of every element state (empty without element states).
+    pub z: Vec<Complex<f64>>,
     /// Element channel deflections ([`Model::channel_names`] order).
     pub deflection: Vec<Complex<f64>>,
     /// Element channel rates.
@@ -163,18 +207,20 @@ const PROBE: Evaluation = Evaluation {
     flat_road: false,
 };
 
-/// Forces and outputs of `sys` at (q, q̇) with its road: (Q, [deflection, rate, force] per channel).
+/// Forces, outputs and element-state rates of `sys` at (q, q̇, z) with its
+/// road: (Q, [deflection, rate, force] per channel, ż).
 fn probe(
     sys: &mut System,
-    q: &[f64],
-    qd: &[f64],
+    (q, qd, z): (&[f64], &[f64], &[f64]),
     gf: &mut [f64],
     out: &mut [[f64; 3]],
+    zdot: &mut [f64],
 ) -> Result<()> {
-    sys.generalized_forces_with(0.0, q, qd, gf, PROBE)?;
+    sys.generalized_forces_with_states(0.0, q, qd, Some(z), gf, PROBE)?;
     for (o, c) in out.iter_mut().zip(sys.outputs()) {
         *o = [c.deflection, c.rate, c.force];
     }
+    zdot.copy_from_slice(sys.state_rates());
     Ok(())
 }
 
@@ -185,14 +231,9 @@ fn probe(
 /// # Errors
 /// [`MbsError::Dimension`] for a q of the wrong length; force-element errors.
 pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> {
-    if sys.model().n_states() > 0 {
-        // The harmonic response below is second order in q alone.
-        return Err(crate::error::invalid(
-            "linearize_road",
-            "the model has element states (Maxwell dampers), which the road linearisation does not handle yet; use mbs::linearize_states",
-        ));
-    }
-    let lin = linearize(sys, q)?;
+    let sl = linearize_states(sys, q)?;
+    let z = sl.z.clone();
+    let nz = z.len();
     let n = sys.dof();
     let model = sys.shared_model().clone();
     let names = road_tyres(&model);
@@ -208,15 +249,17 @@ pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> 
         }),
     )?;
     let mut rows = [
-        OutputRows::zeros(nc, n, m),
-        OutputRows::zeros(nc, n, m),
-        OutputRows::zeros(nc, n, m),
+        OutputRows::zeros(nc, n, nz, m),
+        OutputRows::zeros(nc, n, nz, m),
+        OutputRows::zeros(nc, n, nz, m),
     ];
     let zero = vec![0.0; n];
     let mut gp = vec![0.0; n];
     let mut gm = vec![0.0; n];
     let mut op = vec![[0.0; 3]; nc];
     let mut om = vec![[0.0; 3]; nc];
+    let mut sp = vec![0.0; nz];
+    let mut sm = vec![0.0; nz];
     let store = |rows: &mut [OutputRows; 3],
                  pick: fn(&mut OutputRows) -> &mut DMatrix<f64>,
                  j: usize,
@@ -230,30 +273,47 @@ pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> 
             }
         }
     };
-    // Outputs in q and q̇ (flat road: the probe road with no active slot).
+    // Outputs in q, q̇ and z (flat road: the probe road with no active slot).
     let mut qt = q.to_vec();
     let mut v = zero.clone();
     for j in 0..n {
         let h = fd_step(q[j]);
         qt[j] = q[j] + h;
-        probe(&mut probe_sys, &qt, &zero, &mut gp, &mut op)?;
+        probe(&mut probe_sys, (&qt, &zero, &z), &mut gp, &mut op, &mut sp)?;
         qt[j] = q[j] - h;
-        probe(&mut probe_sys, &qt, &zero, &mut gm, &mut om)?;
+        probe(&mut probe_sys, (&qt, &zero, &z), &mut gm, &mut om, &mut sm)?;
         qt[j] = q[j];
         store(&mut rows, |r| &mut r.q, j, &op, &om, h);
         v[j] = RATE_STEP;
-        probe(&mut probe_sys, q, &v, &mut gp, &mut op)?;
+        probe(&mut probe_sys, (q, &v, &z), &mut gp, &mut op, &mut sp)?;
         v[j] = -RATE_STEP;
-        probe(&mut probe_sys, q, &v, &mut gm, &mut om)?;
+        probe(&mut probe_sys, (q, &v, &z), &mut gm, &mut om, &mut sm)?;
         v[j] = 0.0;
         store(&mut rows, |r| &mut r.qd, j, &op, &om, RATE_STEP);
+    }
+    let mut zt = z.clone();
+    for j in 0..nz {
+        // The step linearize_states takes in z, so C_z and K_z are consistent.
+        let h = fd_step(z[j]);
+        zt[j] = z[j] + h;
+        probe(&mut probe_sys, (q, &zero, &zt), &mut gp, &mut op, &mut sp)?;
+        zt[j] = z[j] - h;
+        probe(&mut probe_sys, (q, &zero, &zt), &mut gm, &mut om, &mut sm)?;
+        zt[j] = z[j];
+        store(&mut rows, |r| &mut r.z, j, &op, &om, h);
     }
     // Road inputs: height and rate under one road tyre at a time.
     let mut kr = DMatrix::zeros(n, m);
     let mut br = DMatrix::zeros(n, m);
+    let mut sh = DMatrix::zeros(nz, m);
+    let mut shd = DMatrix::zeros(nz, m);
     for s in 0..m {
-        for (rate, mat) in [(false, &mut kr), (true, &mut br)] {
-            let set = |sign: f64, sys: &mut System, gf: &mut [f64], out: &mut [[f64; 3]]| {
+        for (rate, mat, smat) in [(false, &mut kr, &mut sh), (true, &mut br, &mut shd)] {
+            let set = |sign: f64,
+                       sys: &mut System,
+                       gf: &mut [f64],
+                       out: &mut [[f64; 3]],
+                       zdot: &mut [f64]| {
                 let road = ProbeRoad {
                     names: names.clone(),
                     slot: s,
@@ -261,12 +321,15 @@ pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> 
                     hd: if rate { sign * RATE_STEP } else { 0.0 },
                 };
                 *sys = System::shared(model.clone(), Box::new(road))?;
-                probe(sys, q, &zero, gf, out)
+                probe(sys, (q, &zero, &z), gf, out, zdot)
             };
-            set(1.0, &mut probe_sys, &mut gp, &mut op)?;
-            set(-1.0, &mut probe_sys, &mut gm, &mut om)?;
+            set(1.0, &mut probe_sys, &mut gp, &mut op, &mut sp)?;
+            set(-1.0, &mut probe_sys, &mut gm, &mut om, &mut sm)?;
             for i in 0..n {
                 mat[(i, s)] = (gp[i] - gm[i]) / (2.0 * RATE_STEP);
+            }
+            for i in 0..nz {
+                smat[(i, s)] = (sp[i] - sm[i]) / (2.0 * RATE_STEP);
             }
             let pick: fn(&mut OutputRows) -> &mut DMatrix<f64> =
                 if rate { |r| &mut r.hd } else { |r| &mut r.h };
@@ -275,10 +338,17 @@ pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> 
     }
     let [deflection, rate, force] = rows;
     Ok(RoadLinearization {
-        lin,
+        lin: sl.lin,
         road_tyres: names,
         kr,
         br,
+        z,
+        kz: sl.kz,
+        rq: sl.rq,
+        rv: sl.rv,
+        rz: sl.rz,
+        sh,
+        shd,
         deflection,
         rate,
         force,
@@ -286,7 +356,8 @@ pub fn linearize_road(sys: &mut System, q: &[f64]) -> Result<RoadLinearization> 
 }
 
 impl RoadLinearization {
-    /// Dynamic stiffness `Z(s) = K + s B + s² M` at complex frequency s (1/s).
+    /// Dynamic stiffness `Z(s) = K + s B + s² M` at complex frequency s (1/s),
+    /// with the element states held (see [`Self::system_matrix`]).
     pub fn dynamic_stiffness(&self, s: Complex<f64>) -> DMatrix<Complex<f64>> {
         let l = &self.lin;
         DMatrix::from_fn(l.m.nrows(), l.m.ncols(), |i, j| {
@@ -294,14 +365,62 @@ impl RoadLinearization {
         })
     }
 
+    /// The matrix of the harmonic response at complex frequency s (1/s),
+    /// `[[Z(s), K_z], [−(R_q + s R_v), s I − R_z]]` over `[δq, δz]` (see the
+    /// module docs); [`Self::dynamic_stiffness`] without element states.
+    pub fn system_matrix(&self, s: Complex<f64>) -> DMatrix<Complex<f64>> {
+        let n = self.lin.m.nrows();
+        let nz = self.z.len();
+        let mut a = DMatrix::zeros(n + nz, n + nz);
+        self.fill_system_matrix(s, |i, j, v| a[(i, j)] = v);
+        a
+    }
+
+    /// Calls `set(i, j, value)` for every entry of [`Self::system_matrix`]
+    /// that may be nonzero.
+    fn fill_system_matrix(&self, s: Complex<f64>, mut set: impl FnMut(usize, usize, Complex<f64>)) {
+        let l = &self.lin;
+        let n = l.m.nrows();
+        let nz = self.z.len();
+        for j in 0..n {
+            for i in 0..n {
+                set(
+                    i,
+                    j,
+                    Complex::new(l.k[(i, j)], 0.0) + s * l.b[(i, j)] + s * s * l.m[(i, j)],
+                );
+            }
+        }
+        for j in 0..nz {
+            for i in 0..n {
+                set(i, n + j, Complex::new(self.kz[(i, j)], 0.0));
+            }
+            for i in 0..nz {
+                let eye = if i == j { s } else { Complex::new(0.0, 0.0) };
+                set(n + i, n + j, eye - self.rz[(i, j)]);
+            }
+        }
+        for j in 0..n {
+            for i in 0..nz {
+                set(
+                    n + i,
+                    j,
+                    -(Complex::new(self.rq[(i, j)], 0.0) + s * self.rv[(i, j)]),
+                );
+            }
+        }
+    }
+
     /// Harmonic response at angular frequency `omega` (rad/s, ≥ 0) to the road
     /// `h = Re(u e^{iωt})`, `u[k]` the complex amplitude (m) under road tyre k
-    /// ([`Self::road_tyres`]).
+    /// ([`Self::road_tyres`]); with the element states, if the model has any
+    /// (see the module docs).
     ///
     /// # Errors
     /// [`MbsError::Dimension`] for a `u` of the wrong length;
-    /// [`MbsError::SingularLinearization`] when Z(ω) is singular (ω at an undamped
-    /// natural frequency, or 0 with a free coordinate such as a wheel spin).
+    /// [`MbsError::SingularLinearization`] when the system matrix is singular
+    /// (ω at an undamped natural frequency, or 0 with a free coordinate such
+    /// as a wheel spin).
     pub fn response(&self, omega: f64, u: &[Complex<f64>]) -> Result<Response> {
         let m = self.road_tyres.len();
         if u.len() != m {
@@ -311,21 +430,36 @@ impl RoadLinearization {
                 got: u.len(),
             });
         }
+        let n = self.lin.m.nrows();
+        let nz = self.z.len();
         let iw = Complex::new(0.0, omega);
         let uv = DVector::from_column_slice(u);
-        let rhs = (self.kr.map(|v| Complex::new(v, 0.0)) + self.br.map(|v| iw * v)) * &uv;
-        let z = self.dynamic_stiffness(iw);
-        let x = z
-            .lu()
-            .solve(&rhs)
-            .filter(|x| x.iter().all(|c| c.re.is_finite() && c.im.is_finite()))
-            .ok_or(MbsError::SingularLinearization { omega })?;
+        let mut a = Mat::<Complex<f64>>::zeros(n + nz, n + nz);
+        self.fill_system_matrix(iw, |i, j, v| a[(i, j)] = v);
+        let rhs_q = (self.kr.map(|v| Complex::new(v, 0.0)) + self.br.map(|v| iw * v)) * &uv;
+        let rhs_z = (self.sh.map(|v| Complex::new(v, 0.0)) + self.shd.map(|v| iw * v)) * &uv;
+        let rhs =
+            Mat::<Complex<f64>>::from_fn(
+                n + nz,
+                1,
+                |i, _| {
+                    if i < n { rhs_q[i] } else { rhs_z[i - n] }
+                },
+            );
+        let sol = a.partial_piv_lu().solve(&rhs);
+        let all: Vec<Complex<f64>> = (0..n + nz).map(|i| sol[(i, 0)]).collect();
+        if !all.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
+            return Err(MbsError::SingularLinearization { omega });
+        }
+        let x = DVector::from_column_slice(&all[..n]);
+        let zeta = DVector::from_column_slice(&all[n..]);
         Ok(Response {
-            q: x.iter().copied().collect(),
-            qdd: x.iter().map(|c| -c * omega * omega).collect(),
-            deflection: self.deflection.apply(omega, &x, &uv),
-            rate: self.rate.apply(omega, &x, &uv),
-            force: self.force.apply(omega, &x, &uv),
+            q: all[..n].to_vec(),
+            qdd: all[..n].iter().map(|c| -c * omega * omega).collect(),
+            z: all[n..].to_vec(),
+            deflection: self.deflection.apply(omega, &x, &zeta, &uv),
+            rate: self.rate.apply(omega, &x, &zeta, &uv),
+            force: self.force.apply(omega, &x, &zeta, &uv),
         })
     }
 }

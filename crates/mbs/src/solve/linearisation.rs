@@ -13,8 +13,10 @@
 
 use nalgebra::DMatrix;
 
+use faer::linalg::solvers::Solve;
+
 use crate::error::{MbsError, Result};
-use crate::solve::modes::{Mode, modes_of_state_matrix};
+use crate::solve::modes::{Mode, mass_factor, modes_of_state_matrix, to_faer};
 use crate::solve::statics::fd_step;
 use crate::solve::system::{Evaluation, System};
 
@@ -59,18 +61,10 @@ impl StateLinearization {
     pub fn state_matrix(&self) -> Result<DMatrix<f64>> {
         let n = self.lin.m.nrows();
         let m = self.z.len();
-        let chol = self
-            .lin
-            .m
-            .clone()
-            .cholesky()
-            .ok_or_else(|| MbsError::SingularMassMatrix {
-                coordinate: "(linearisation)".into(),
-                time: 0.0,
-            })?;
+        let chol = mass_factor(&self.lin.m)?;
         let mut a = DMatrix::<f64>::zeros(2 * n + m, 2 * n + m);
         for (block, off) in [(&self.lin.k, 0), (&self.lin.b, n), (&self.kz, 2 * n)] {
-            let s = chol.solve(block);
+            let s = chol.solve(&to_faer(block));
             for i in 0..n {
                 for j in 0..s.ncols() {
                     a[(n + i, off + j)] = -s[(i, j)];
@@ -97,12 +91,9 @@ impl StateLinearization {
     /// mode of the element states alone has a zero or round-off shape).
     ///
     /// # Errors
-    /// A mass matrix that is not positive definite.
+    /// A mass matrix that is not positive definite; non-finite matrices.
     pub fn modes(&self) -> Result<Vec<Mode>> {
-        Ok(modes_of_state_matrix(
-            &self.state_matrix()?,
-            self.lin.m.nrows(),
-        ))
+        modes_of_state_matrix(to_faer(&self.state_matrix()?).as_ref(), self.lin.m.nrows())
     }
 }
 

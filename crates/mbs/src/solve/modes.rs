@@ -1,12 +1,25 @@
-//! Modes of a linearisation: the eigenvalues λ of the state matrix
-//! `A = [[0, 1], [−M⁻¹K, −M⁻¹B]]` (real Schur form, nalgebra); for each
-//! conjugate pair (Im λ > 0) or real λ: undamped frequency |λ|/2π, damped
-//! frequency Im λ/2π, damping ratio −Re λ/|λ|, and the mode shape (first n
-//! components of the eigenvector, by two steps of inverse iteration) scaled
-//! so that its largest component is 1. Eigenvalues with |λ| below
-//! 1e-9·max|A| are rigid-body modes and reported as exactly 0.
+//! Modes of a linearisation: the eigenvalues λ and eigenvectors of the
+//! state matrix `A = [[0, 1], [−M⁻¹K, −M⁻¹B]]` (M⁻¹ by faer's Cholesky
+//! factorisation, eigenpairs by faer's real-Schur eigendecomposition); for
+//! each conjugate pair (Im λ > 0) or real λ: undamped frequency |λ|/2π,
+//! damped frequency Im λ/2π, damping ratio −Re λ/|λ|, and the mode shape
+//! (the first n components of the eigenvector) scaled so that its
+//! largest-modulus component is 1.
+//!
+//! Thresholds, with `s = max(1, max|A_ij|)`: an eigenvalue with
+//! |Im λ| ≤ 1e-9·√s is real (its imaginary part set to 0; one with
+//! Im λ < −1e-9·√s is the conjugate of a listed one and skipped), and one
+//! with |λ| < 1e-9·s is a rigid-body mode, reported as exactly 0.
+//!
+//! For a repeated eigenvalue the shape is one vector of its eigenspace
+//! (not unique). A free coordinate (no stiffness, no damping) makes λ = 0
+//! a defective double eigenvalue: rounding splits it into a pair ±δ or
+//! ±iδ with δ ≈ √ε·√s, so it gives one or two zero-frequency entries with
+//! nearly parallel shapes, depending on rounding.
 
-use nalgebra::{Complex, DMatrix, DVector};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+use nalgebra::{Complex, DMatrix};
 
 use crate::error::{MbsError, Result};
 use crate::solve::linearisation::Linearization;
@@ -27,64 +40,88 @@ pub struct Mode {
 }
 
 /// Modes of a linearisation, sorted by undamped frequency; one entry per
-/// complex-conjugate pair, one per real eigenvalue.
+/// complex-conjugate pair, one per real eigenvalue (see the module docs).
+///
+/// # Errors
+/// [`MbsError::SingularMassMatrix`] when M is not positive definite;
+/// [`MbsError::Invalid`] when the eigenvalue iteration does not converge
+/// (non-finite matrices).
 pub fn modal_analysis(lin: &Linearization) -> Result<Vec<Mode>> {
     let n = lin.m.nrows();
-    let minv = lin
-        .m
-        .clone()
-        .cholesky()
-        .ok_or_else(|| MbsError::SingularMassMatrix {
-            coordinate: "(linearisation)".into(),
+    let llt = mass_factor(&lin.m)?;
+    let mk = llt.solve(&to_faer(&lin.k));
+    let mb = llt.solve(&to_faer(&lin.b));
+    let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -mk[(i - n, j)],
+        (false, false) => -mb[(i - n, j - n)],
+    });
+    modes_of_state_matrix(a.as_ref(), n)
+}
+
+/// A nalgebra matrix as a faer one (same entries).
+pub(crate) fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
+}
+
+/// faer's Cholesky factorisation of a mass matrix (lower triangle read).
+///
+/// # Errors
+/// [`MbsError::SingularMassMatrix`] naming the index of the failed pivot.
+pub(crate) fn mass_factor(m: &DMatrix<f64>) -> Result<faer::linalg::solvers::Llt<f64>> {
+    to_faer(m)
+        .llt(Side::Lower)
+        .map_err(|e| MbsError::SingularMassMatrix {
+            coordinate: match e {
+                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+                    format!("#{index} (linearisation)")
+                }
+            },
             time: 0.0,
-        })?;
-    let mk = minv.solve(&lin.k);
-    let mb = minv.solve(&lin.b);
-    let mut a = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-        for j in 0..n {
-            a[(n + i, j)] = -mk[(i, j)];
-            a[(n + i, n + j)] = -mb[(i, j)];
-        }
-    }
-    Ok(modes_of_state_matrix(&a, n))
+        })
 }
 
 /// The modes of a state matrix `a` whose first n state components are the
 /// coordinates (the mode shapes); [`modal_analysis`] after building `a`.
-pub(crate) fn modes_of_state_matrix(a: &DMatrix<f64>, n: usize) -> Vec<Mode> {
-    let dim = a.nrows();
-    let eig = a.complex_eigenvalues();
-    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
-    let scale = a.amax().max(1.0);
+///
+/// # Errors
+/// [`MbsError::Invalid`] for a non-finite `a` or an eigenvalue iteration
+/// that does not converge.
+pub(crate) fn modes_of_state_matrix(a: MatRef<'_, f64>, n: usize) -> Result<Vec<Mode>> {
+    let not_converged = || {
+        crate::error::invalid(
+            "(linearisation)",
+            "the eigenvalues of the state matrix did not converge (non-finite or badly scaled M, B, K)",
+        )
+    };
+    let mut amax = 0.0f64;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let v = a[(i, j)];
+            if !v.is_finite() {
+                return Err(not_converged());
+            }
+            amax = amax.max(v.abs());
+        }
+    }
+    let eig = a.eigen().map_err(|_| not_converged())?;
+    let vals = eig.S().column_vector();
+    let vecs = eig.U();
+    let scale = amax.max(1.0);
+    let real_tol = 1e-9 * scale.sqrt();
     let mut modes = Vec::new();
-    for lambda in eig.iter() {
-        if lambda.im < -1e-9 * scale.sqrt() {
+    for k in 0..vals.nrows() {
+        let lambda = vals[k];
+        if lambda.im < -real_tol {
             continue;
         }
-        let lam = if lambda.im.abs() <= 1e-9 * scale.sqrt() {
+        let mut lam = if lambda.im.abs() <= real_tol {
             Complex::new(lambda.re, 0.0)
         } else {
-            *lambda
+            lambda
         };
-        // Inverse iteration with a shift slightly off λ.
-        let shift = lam + Complex::new(1e-9 * scale, 1e-9 * scale);
-        let mut sh = ac.clone();
-        for i in 0..dim {
-            sh[(i, i)] -= shift;
-        }
-        let lu = sh.lu();
-        let mut x = DVector::<Complex<f64>>::from_element(dim, Complex::new(1.0, 0.3));
-        for _ in 0..3 {
-            if let Some(y) = lu.solve(&x) {
-                let nrm = y.iter().map(|c| c.norm()).fold(0.0, f64::max);
-                if nrm > 0.0 && nrm.is_finite() {
-                    x = y / Complex::new(nrm, 0.0);
-                }
-            }
-        }
-        let mut shape: Vec<Complex<f64>> = (0..n).map(|i| x[i]).collect();
+        let mut shape: Vec<Complex<f64>> = (0..n).map(|i| vecs[(i, k)]).collect();
         if let Some(big) = shape
             .iter()
             .copied()
@@ -96,7 +133,6 @@ pub(crate) fn modes_of_state_matrix(a: &DMatrix<f64>, n: usize) -> Vec<Mode> {
             }
         }
         let mut mag = lam.norm();
-        let mut lam = lam;
         // Rigid-body (zero-frequency) modes: |λ| at rounding level of A.
         if mag < 1e-9 * scale {
             lam = Complex::new(0.0, 0.0);
@@ -111,5 +147,5 @@ pub(crate) fn modes_of_state_matrix(a: &DMatrix<f64>, n: usize) -> Vec<Mode> {
         });
     }
     modes.sort_by(|p, q| p.frequency.total_cmp(&q.frequency));
-    modes
+    Ok(modes)
 }
