@@ -254,3 +254,24 @@ fn matches_the_nalgebra_route_on_the_example_models() {
         );
     }
 }
+
+#[test]
+fn bad_matrices_are_errors_not_panics() {
+    // M not positive definite: the Cholesky pivot of coordinate #1 fails.
+    let e = modal_analysis(&lin(
+        &[1.0, 0.0, 0.0, -1.0],
+        &[0.0; 4],
+        &[1.0, 0.0, 0.0, 1.0],
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("not positive definite") && e.contains("#1"),
+        "{e}"
+    );
+    // A non-finite stiffness: an error naming the linearisation.
+    let e = modal_analysis(&lin(&[1.0], &[0.0], &[f64::NAN]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("(linearisation)"), "{e}");
+}
