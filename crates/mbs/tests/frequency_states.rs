@@ -225,3 +225,35 @@ fn without_element_states_the_response_is_the_second_order_solve() {
     }
     eprintln!("without states: worst relative difference old vs new solve {worst:e}");
 }
+
+#[test]
+fn the_state_modes_are_the_poles_of_the_system_matrix() {
+    // Every eigenvalue λ of linearize_states' state matrix (modes with the
+    // element states) makes the response's system matrix singular: its
+    // smallest singular value at s = λ is at round-off relative to the
+    // largest (measured ≤ 4e-15), while 10 % off λ it is not (measured
+    // ≥ 1.3e-6).
+    let mut sys = System::flat(model());
+    let q0 = sys.model().q0().to_vec();
+    let eq = static_equilibrium(&mut sys, &q0, &EquilibriumOptions::default()).unwrap();
+    let rl = linearize_road(&mut sys, &eq.q).unwrap();
+    let modes = linearize_states(&mut sys, &eq.q).unwrap().modes().unwrap();
+    // Two coordinates and one state: five eigenvalues, one real (the
+    // Maxwell's relaxation, pulled off −k/c by the coupling) and two pairs.
+    assert_eq!(modes.len(), 3, "{modes:?}");
+    assert_eq!(modes.iter().filter(|m| m.eigenvalue.im == 0.0).count(), 1);
+    let ratio = |s: C| {
+        let sv = rl.system_matrix(s).singular_values();
+        sv.min() / sv.max()
+    };
+    for m in &modes {
+        // 1e-11 at the pole: the eigenvalue's error (≈ ε·‖A‖/|λ|) times the
+        // matrix's sensitivity; 1e-7 off it, 10× below the measured minimum.
+        assert!(
+            ratio(m.eigenvalue) < 1e-11,
+            "{m:?}: {:e}",
+            ratio(m.eigenvalue)
+        );
+        assert!(ratio(m.eigenvalue * 1.1) > 1e-7, "{m:?}");
+    }
+}
