@@ -64,7 +64,7 @@ use crate::assemble::N;
 use crate::hermite;
 use crate::quadrature;
 use num_complex::Complex64 as C;
-use road::Passage;
+use road::{Passage, Times};
 use std::ops::ControlFlow;
 
 /// Modal channels of the response: everything (19) needs, ready for the time loop.
@@ -739,7 +739,7 @@ impl<const P: usize> Decay<P> {
 
 /// Splits each tyre's support (clipped to t ≥ 0) at its breakpoints into smooth pieces,
 /// each flagged true when the stepping route takes it (see [`Route`]).
-fn pieces(passage: &Passage, w: usize, times: &[f64], route: Route) -> Vec<(f64, f64, bool)> {
+fn pieces(passage: &Passage, w: usize, times: Times<'_>, route: Route) -> Vec<(f64, f64, bool)> {
     let bps = passage.breakpoints(w);
     let mut out = Vec::new();
     for &(t0, t1) in passage.support_times(w) {
@@ -751,7 +751,7 @@ fn pieces(passage: &Passage, w: usize, times: &[f64], route: Route) -> Vec<(f64,
             Route::Quadrature => false,
             Route::Stepping => true,
             Route::Auto => {
-                let n = times.partition_point(|&t| t <= t1) - times.partition_point(|&t| t < lo);
+                let n = times.partition_point(|t| t <= t1) - times.partition_point(|t| t < lo);
                 n >= STEPPING_MIN_SAMPLES
             }
         };
@@ -796,10 +796,11 @@ fn height_scale(passage: &Passage, w: usize, pieces: &[(f64, f64, bool)]) -> f64
 }
 
 /// Response of the kernel to the passage at the sorted times (s, ≥ 0), from rest at t = 0.
-pub fn response(
+/// `times`: a slice or a [`Times`] grid (a uniform grid is never held in memory).
+pub fn response<'t>(
     kernel: &Kernel,
     passage: &Passage,
-    times: &[f64],
+    times: impl Into<Times<'t>>,
     derivatives: bool,
 ) -> Result<Response, Linear7Error> {
     let mut out = Response::default();
@@ -810,10 +811,10 @@ pub fn response(
 /// As [`response`], written into `out`, whose buffers are cleared and reused (no
 /// allocation once they are large enough: the loop of a sweep or an optimisation).
 /// On error `out` is left unchanged.
-pub fn response_into(
+pub fn response_into<'t>(
     kernel: &Kernel,
     passage: &Passage,
-    times: &[f64],
+    times: impl Into<Times<'t>>,
     derivatives: bool,
     out: &mut Response,
 ) -> Result<(), Linear7Error> {
@@ -821,15 +822,15 @@ pub fn response_into(
 }
 
 /// As [`response_into`], with the route over the road's support chosen explicitly.
-pub fn response_into_route(
+pub fn response_into_route<'t>(
     kernel: &Kernel,
     passage: &Passage,
-    times: &[f64],
+    times: impl Into<Times<'t>>,
     derivatives: bool,
     route: Route,
     out: &mut Response,
 ) -> Result<(), Linear7Error> {
-    checked_run(kernel, passage, times, derivatives, route, out, None)
+    checked_run(kernel, passage, times.into(), derivatives, route, out, None)
 }
 
 /// As [`response`], handed over in blocks of at most `chunk` samples instead of
@@ -843,14 +844,15 @@ pub fn response_into_route(
 ///
 /// # Errors
 /// As [`response`].
-pub fn response_blocks(
+pub fn response_blocks<'t>(
     kernel: &Kernel,
     passage: &Passage,
-    times: &[f64],
+    times: impl Into<Times<'t>>,
     derivatives: bool,
     chunk: usize,
     sink: &mut dyn FnMut(usize, &Response) -> ControlFlow<()>,
 ) -> Result<(), Linear7Error> {
+    let times = times.into();
     let mut out = Response::default();
     let mut flush = Flush {
         chunk: chunk.max(1),
@@ -875,7 +877,7 @@ struct Flush<'a, 'b> {
     chunk: usize,
     /// Index of the first sample not yet handed over.
     start: usize,
-    times: &'a [f64],
+    times: Times<'a>,
     sink: &'b mut dyn FnMut(usize, &Response) -> ControlFlow<()>,
     stopped: bool,
 }
@@ -895,7 +897,7 @@ impl Flush<'_, '_> {
         }
         resp.t.clear();
         resp.t
-            .extend_from_slice(&self.times[self.start..self.start + len]);
+            .extend(self.times.range(self.start, self.start + len).iter());
         if (self.sink)(self.start, resp).is_break() {
             self.stopped = true;
         }
@@ -911,7 +913,7 @@ impl Flush<'_, '_> {
 fn checked_run(
     kernel: &Kernel,
     passage: &Passage,
-    times: &[f64],
+    times: Times<'_>,
     derivatives: bool,
     route: Route,
     out: &mut Response,
@@ -925,7 +927,7 @@ fn checked_run(
         });
     }
     let mut last = 0.0;
-    for (index, &time) in times.iter().enumerate() {
+    for (index, time) in times.iter().enumerate() {
         let reason = if !time.is_finite() {
             "not finite"
         } else if time < 0.0 {
@@ -977,7 +979,7 @@ struct Blocks<const P: usize> {
 /// Pure free decay over `times` (no piece meets their intervals, h = ḣ = 0 there).
 #[inline(never)]
 fn free_run<const P: usize>(
-    times: &[f64],
+    times: Times<'_>,
     t_prev: &mut f64,
     er: &mut [f64; P],
     ei: &mut [f64; P],
@@ -1001,7 +1003,7 @@ fn free_run<const P: usize>(
         let mut len = 0;
         let mut used = 0u32;
         while len < BLOCK && i + len < times.len() {
-            let t = times[i + len];
+            let t = times.get(i + len);
             let (s, hit) = decay.find(t - *t_prev);
             if !hit {
                 if used & (1 << s) != 0 {
@@ -1055,7 +1057,7 @@ fn free_run<const P: usize>(
 fn run<const P: usize>(
     kernel: &Kernel,
     passage: &Passage,
-    times: &[f64],
+    times: Times<'_>,
     derivatives: bool,
     route: Route,
     resp: &mut Response,
@@ -1133,7 +1135,7 @@ fn run<const P: usize>(
     let held = match &flush {
         Some(f) => f.chunk.min(ns),
         None => {
-            resp.t.extend_from_slice(times);
+            resp.t.extend(times.iter());
             ns
         }
     };
@@ -1168,14 +1170,14 @@ fn run<const P: usize>(
         let next = (0..ng)
             .filter_map(|g| pcs[g].get(cursor[g]).map(|p| p.0))
             .fold(f64::INFINITY, f64::min);
-        let end = n + times[n..].partition_point(|&t| t < next);
+        let end = n + times.starting_at(n).partition_point(|t| t < next);
         let mut a = n;
         while a < end {
             // Streaming: no more than fits in the current block at a time (the
             // states carry over exactly, so the split changes no value).
             let b = flush.as_ref().map_or(end, |f| end.min(a + f.room(resp)));
             free_run(
-                &times[a..b],
+                times.range(a, b),
                 &mut t_prev,
                 &mut er,
                 &mut ei,
@@ -1197,7 +1199,7 @@ fn run<const P: usize>(
         }
         // A sample whose interval meets a piece, or that lies on a support.
         n = end;
-        let t = times[n];
+        let t = times.get(n);
         let dt = t - t_prev;
         if dt > 0.0 {
             let k = decay.slot(dt);

@@ -221,15 +221,20 @@ impl Model {
 
     /// q, q̇, q̈ at the sample times (s, finite, ≥ 0, non-decreasing), from rest at t = 0.
     /// The passage's tyres must be the model's ([`Params::tyres`]), in the same order.
-    pub fn response(&self, passage: &Passage, times: &[f64]) -> Result<Response, Linear7Error> {
+    /// `times`: a slice or a [`road::Times`] grid (a uniform grid is never held).
+    pub fn response<'t>(
+        &self,
+        passage: &Passage,
+        times: impl Into<road::Times<'t>>,
+    ) -> Result<Response, Linear7Error> {
         convolution::response(&self.kernel, passage, times, true)
     }
 
     /// q only (`qd`, `qdd` left empty): the fastest path.
-    pub fn displacements(
+    pub fn displacements<'t>(
         &self,
         passage: &Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
     ) -> Result<Response, Linear7Error> {
         convolution::response(&self.kernel, passage, times, false)
     }
@@ -241,10 +246,10 @@ impl Model {
     ///
     /// # Errors
     /// As [`Self::response`].
-    pub fn response_blocks(
+    pub fn response_blocks<'t>(
         &self,
         passage: &Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
         derivatives: bool,
         chunk: usize,
         sink: &mut dyn FnMut(usize, &Response) -> std::ops::ControlFlow<()>,
@@ -256,10 +261,10 @@ impl Model {
     /// written into `out`, whose buffers are reused: a sweep or an optimisation loop
     /// that keeps one [`Response`] allocates nothing once it is large enough.
     /// On error `out` is left unchanged.
-    pub fn response_into(
+    pub fn response_into<'t>(
         &self,
         passage: &Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
         derivatives: bool,
         out: &mut Response,
     ) -> Result<(), Linear7Error> {
@@ -268,10 +273,10 @@ impl Model {
 
     /// As [`Self::response_into`] with the route over the road's support chosen
     /// explicitly ([`Route::Auto`] is what the other methods use).
-    pub fn response_route(
+    pub fn response_route<'t>(
         &self,
         passage: &Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
         derivatives: bool,
         route: Route,
         out: &mut Response,

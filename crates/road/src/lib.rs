@@ -53,6 +53,7 @@ pub mod passage;
 pub mod profile;
 pub mod samples;
 pub mod tabulated;
+pub mod times;
 mod toml_io;
 pub mod track;
 
@@ -62,4 +63,5 @@ pub use iso8608::{Iso8608Class, RandomIso8608Params, RandomRoad};
 pub use passage::{Excitation, Motion, Passage, Tyre};
 pub use profile::{Profile, ProfileSample, Shape};
 pub use tabulated::{Interpolation, Tabulated};
+pub use times::Times;
 pub use track::{Lateral, Placed, Track};

@@ -104,7 +104,7 @@ impl<'a> Times<'a> {
 
     /// The times from index `a` on.
     #[must_use]
-    pub fn from(&self, a: usize) -> Times<'a> {
+    pub fn starting_at(&self, a: usize) -> Times<'a> {
         self.range(a, self.len())
     }
 
@@ -158,7 +158,11 @@ mod tests {
             let list: Vec<f64> = (0..5001).map(|i| i as f64 / rate).collect();
             let grid = Times::uniform(list.len(), rate);
             assert_eq!(grid.len(), list.len());
-            assert!(grid.iter().zip(&list).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(
+                grid.iter()
+                    .zip(&list)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
             let (l, g) = (Times::from(&list), grid.range(1234, 4321));
             assert!(
                 g.iter()
