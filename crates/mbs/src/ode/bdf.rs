@@ -37,12 +37,9 @@
 //! `y(τ) = D_0 + Σ_{j=1..k} D_j Π_{m<j} (τ − t_n + m h)/((m + 1) h)`, and its
 //! derivative. Restarts (initial, breakpoint, event) begin again at order 1.
 
-use super::common::{
-    self, NewtonVerdict, Restart, Stepper, clip_to_limit, h_floor, newton_test, sys_err,
-};
-use super::lu::NewtonMatrix;
+use super::core::{Core, Restart, StepControl, Stepper};
+use super::implicit::{Implicit, NewtonEquation, NewtonPolicy};
 use super::{OdeError, OdeSystem, Options, Stats};
-use nalgebra::DMatrix;
 
 /// Highest order.
 const MAX_ORDER: usize = 5;
@@ -52,9 +49,6 @@ const NEWTON_MAX_IT: usize = 4;
 const MIN_FACTOR: f64 = 0.2;
 /// Largest step factor after an accepted step.
 const MAX_FACTOR: f64 = 10.0;
-/// The last accepted step's Newton contraction above which `J` is
-/// refreshed before the next step.
-const THETA_REFRESH: f64 = 0.5;
 /// NDF coefficients κ_k (Shampine & Reichelt, table 1; κ_5 = 0: BDF5).
 const KAPPA: [f64; MAX_ORDER + 1] = [0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0];
 
@@ -118,14 +112,34 @@ fn change_d(d: &mut [Vec<f64>], k: usize, rho: f64) {
     }
 }
 
+/// One step's equation `(z − y⁽⁰⁾) + ψ = c f(t, z)` in the correction
+/// `d = z − y⁽⁰⁾` (accumulated from the Newton corrections): residual
+/// `c f(z) − ψ − d`.
+struct Corrector<'a> {
+    psi: &'a [f64],
+    dcor: &'a mut [f64],
+    c: f64,
+}
+
+impl NewtonEquation for Corrector<'_> {
+    fn residual(&self, fz: &[f64], _z: &[f64], del: &mut [f64]) {
+        for r in 0..del.len() {
+            del[r] = self.c * fz[r] - self.psi[r] - self.dcor[r];
+        }
+    }
+
+    fn corrected(&mut self, del: &[f64]) {
+        for (d, x) in self.dcor.iter_mut().zip(del) {
+            *d += x;
+        }
+    }
+}
+
 /// BDF/NDF state and work vectors.
 pub(crate) struct Bdf {
-    opts: Options,
-    t: f64,
-    t_prev: f64,
-    /// Time at which `J` is evaluated for the current state (`t`, or the
-    /// breakpoint side).
-    t_f: f64,
+    core: Core,
+    ctl: StepControl,
+    imp: Implicit,
     /// Step size the difference table is gridded on (the next step's size).
     h: f64,
     order: usize,
@@ -139,28 +153,27 @@ pub(crate) struct Bdf {
     z: Vec<f64>,
     /// `y − y⁽⁰⁾` of the Newton iterate.
     dcor: Vec<f64>,
-    del: Vec<f64>,
-    fz: Vec<f64>,
-    sk: Vec<f64>,
-    jac: DMatrix<f64>,
-    lu: NewtonMatrix,
-    /// `c` of the current LU factors (NaN: none).
-    lu_c: f64,
-    jac_fresh: bool,
-    need_jac: bool,
-    eta: f64,
-    newton_tol: f64,
-    theta_max: f64,
 }
 
 impl Bdf {
     pub(crate) fn new(n: usize, opts: &Options) -> Self {
         let v = || vec![0.0; n];
         Self {
-            opts: *opts,
-            t: 0.0,
-            t_prev: 0.0,
-            t_f: 0.0,
+            core: Core::new(opts),
+            // The safety factor and exponent of a rejection depend on the
+            // Newton iterations and the order (`step`).
+            ctl: StepControl::elementary(0.9, MIN_FACTOR, MAX_FACTOR, 0.5),
+            // At most four iterations, κ_N = max(10ε/rtol, min(0.03, √rtol));
+            // refresh J after a step contracting slower than 0.5.
+            imp: Implicit::new(
+                n,
+                NewtonPolicy {
+                    max_it: NEWTON_MAX_IT,
+                    tol: (10.0 * f64::EPSILON / opts.rtol).max(0.03f64.min(opts.rtol.sqrt())),
+                    theta_refresh: 0.5,
+                    theta_stale: None,
+                },
+            ),
             h: 0.0,
             order: 1,
             n_equal_steps: 0,
@@ -170,24 +183,7 @@ impl Bdf {
             psi: v(),
             z: v(),
             dcor: v(),
-            del: v(),
-            fz: v(),
-            sk: v(),
-            jac: DMatrix::zeros(n, n),
-            lu: NewtonMatrix::new(n),
-            lu_c: f64::NAN,
-            jac_fresh: false,
-            need_jac: true,
-            eta: 1.0,
-            newton_tol: (10.0 * f64::EPSILON / opts.rtol).max(0.03f64.min(opts.rtol.sqrt())),
-            theta_max: 0.0,
         }
-    }
-
-    fn wrms(&self, v: &[f64]) -> f64 {
-        let n = v.len().max(1) as f64;
-        let s: f64 = v.iter().zip(&self.sk).map(|(x, s)| (x / s) * (x / s)).sum();
-        (s / n).sqrt()
     }
 
     /// Re-grids the table to step `h_new` (order unchanged).
@@ -195,56 +191,6 @@ impl Bdf {
         change_d(&mut self.d, self.order, h_new / self.h);
         self.h = h_new;
         self.n_equal_steps = 0;
-    }
-
-    /// Modified Newton for `z − y⁽⁰⁾ + ψ = c f(t, z)`; `Ok(Some(iterations))`
-    /// on convergence (`z`, `dcor` hold the solution), `Ok(None)` on failure.
-    fn newton<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        c: f64,
-        stats: &mut Stats,
-    ) -> Result<Option<usize>, OdeError<S::Error>> {
-        let n = self.z.len();
-        self.z.copy_from_slice(&self.y_pred);
-        self.dcor.fill(0.0);
-        self.theta_max = 0.0;
-        let mut dnorm_old = 0.0;
-        for it in 0..NEWTON_MAX_IT {
-            stats.rhs_evals += 1;
-            stats.newton_iterations += 1;
-            sys.rhs(t, &self.z, &mut self.fz).map_err(sys_err(t))?;
-            for r in 0..n {
-                self.del[r] = c * self.fz[r] - self.psi[r] - self.dcor[r];
-            }
-            self.lu.solve(self.jac.as_slice(), &mut self.del);
-            let dnorm = self.wrms(&self.del);
-            if !dnorm.is_finite() {
-                return Ok(None);
-            }
-            let verdict = newton_test(
-                it,
-                NEWTON_MAX_IT,
-                dnorm,
-                dnorm_old,
-                self.newton_tol,
-                &mut self.eta,
-                &mut self.theta_max,
-            );
-            if verdict == NewtonVerdict::Diverged {
-                return Ok(None);
-            }
-            for r in 0..n {
-                self.z[r] += self.del[r];
-                self.dcor[r] += self.del[r];
-            }
-            if verdict == NewtonVerdict::Converged {
-                return Ok(Some(it + 1));
-            }
-            dnorm_old = dnorm;
-        }
-        Ok(None)
     }
 
     /// Writes the interpolant's value and derivative at `tau`.
@@ -257,7 +203,7 @@ impl Bdf {
         for j in 1..=k {
             let m = (j - 1) as f64;
             let denom = h * (m + 1.0);
-            let x = (tau - (self.t - h * m)) / denom;
+            let x = (tau - (self.core.t - h * m)) / denom;
             p[j] = p[j - 1] * x;
             dp[j] = dp[j - 1] * x + p[j - 1] / denom;
         }
@@ -284,36 +230,21 @@ impl Stepper for Bdf {
         why: Restart,
         stats: &mut Stats,
     ) -> Result<(), OdeError<S::Error>> {
-        self.t = t;
-        self.t_prev = t;
-        self.t_f = t_f;
         self.d[0].copy_from_slice(y);
-        stats.rhs_evals += 1;
-        sys.rhs(t_f, y, &mut self.f_cur).map_err(sys_err(t_f))?;
-        if self.f_cur.iter().any(|v| !v.is_finite()) {
-            return Err(OdeError::NonFinite { t });
-        }
-        if why == Restart::Initial {
-            self.need_jac = true;
-        }
-        self.jac_fresh = false;
+        self.core.restart(sys, t, y, t_f, &mut self.f_cur, stats)?;
+        self.imp.restart(why == Restart::Initial);
         // Order 1 with an error ∝ h²y'': Hairer's estimate for order 2.
-        let h = match (why, self.opts.h0) {
-            (Restart::Initial, Some(h0)) => h0,
-            _ => common::initial_step(
-                sys,
-                t_f,
-                y,
-                &self.f_cur,
-                2,
-                &self.opts,
-                f64::INFINITY,
-                &mut self.z,
-                &mut self.fz,
-                stats,
-            )?,
-        };
-        self.h = h.min(self.opts.h_max);
+        let h = self.core.first_step(
+            sys,
+            why,
+            y,
+            &self.f_cur,
+            2,
+            &mut self.z,
+            &mut self.imp.fz,
+            stats,
+        )?;
+        self.h = h.min(self.core.opts.h_max);
         for (d1, f) in self.d[1].iter_mut().zip(&self.f_cur) {
             *d1 = f * self.h;
         }
@@ -333,29 +264,18 @@ impl Stepper for Bdf {
         stats: &mut Stats,
     ) -> Result<(), OdeError<S::Error>> {
         let n = self.f_cur.len();
-        if self.h > self.opts.h_max {
-            self.set_h(self.opts.h_max);
+        let (atol, rtol) = (self.core.opts.atol, self.core.opts.rtol);
+        if self.h > self.core.opts.h_max {
+            self.set_h(self.core.opts.h_max);
         }
         loop {
-            if stats.steps + stats.rejected >= self.opts.max_steps {
-                return Err(OdeError::MaxSteps {
-                    t: self.t,
-                    steps: stats.steps + stats.rejected,
-                });
-            }
-            let (h, lands) = clip_to_limit(self.t, self.h, t_limit);
+            let trial = self
+                .core
+                .trial(self.h, t_limit, limit_is_breakpoint, stats)?;
+            let h = trial.h;
             if h != self.h {
                 self.set_h(h);
             }
-            if h < h_floor(&self.opts, self.t) && !lands {
-                return Err(OdeError::StepSizeTooSmall { t: self.t, h });
-            }
-            let t_new = if lands { t_limit } else { self.t + h };
-            let t_eval = if lands && limit_is_breakpoint {
-                t_limit - common::breakpoint_shift(t_limit)
-            } else {
-                t_new
-            };
             let k = self.order;
             let alpha_k = alpha(k);
             let c = h / alpha_k;
@@ -371,75 +291,62 @@ impl Stepper for Bdf {
                 }
                 self.y_pred[r] = yp;
                 self.psi[r] = ps / alpha_k;
-                self.sk[r] = self.opts.atol + self.opts.rtol * yp.abs();
+                self.imp.sk[r] = atol + rtol * yp.abs();
             }
-            if self.need_jac {
-                stats.jacobian_evals += 1;
-                // At the predicted end of the step (the state Newton solves
-                // for: a table kink crossed during the step enters with the
-                // slope of the side the step ends on); at the current state
-                // if the prediction leaves the system's domain.
-                sys.jacobian(t_eval, &self.y_pred, &mut self.jac)
-                    .map_err(sys_err(t_eval))?;
-                if self.jac.iter().any(|v| !v.is_finite()) {
-                    stats.jacobian_evals += 1;
-                    sys.jacobian(self.t_f, &self.d[0], &mut self.jac)
-                        .map_err(sys_err(self.t_f))?;
-                    if self.jac.iter().any(|v| !v.is_finite()) {
-                        return Err(OdeError::NonFinite { t: self.t });
-                    }
-                }
-                self.need_jac = false;
-                self.jac_fresh = true;
-                self.lu_c = f64::NAN;
+            // J at the predicted end of the step (the state Newton solves
+            // for: a table kink crossed during the step enters with the
+            // slope of the side the step ends on); at the current state if
+            // the prediction leaves the system's domain.
+            let current = Some((self.core.t_f, &self.d[0][..]));
+            self.imp.update_jacobian(
+                sys,
+                trial.t_eval,
+                &self.y_pred,
+                current,
+                self.core.t,
+                stats,
+            )?;
+            if !self.imp.factor(c, stats) {
+                let h = self.ctl.shrink(h, 0.5, stats);
+                self.set_h(h);
+                continue;
             }
-            if self.lu_c != c {
-                stats.lu_decompositions += 1;
-                if self.lu.factor(c, self.jac.as_slice()).is_err() {
-                    self.lu_c = f64::NAN;
-                    stats.rejected += 1;
-                    self.set_h(0.5 * h);
-                    continue;
-                }
-                self.lu_c = c;
-            }
-            let Some(iterations) = self.newton(sys, t_eval, c, stats)? else {
-                stats.newton_failures += 1;
-                if !self.jac_fresh {
-                    self.need_jac = true;
-                } else {
-                    stats.rejected += 1;
-                    self.eta = 1.0;
-                    self.set_h(0.5 * h);
+            self.imp.begin_trial();
+            self.z.copy_from_slice(&self.y_pred);
+            self.dcor.fill(0.0);
+            let mut eq = Corrector {
+                psi: &self.psi,
+                dcor: &mut self.dcor,
+                c,
+            };
+            let Some(iterations) =
+                self.imp
+                    .newton(sys, trial.t_eval, &mut self.z, &mut eq, stats)?
+            else {
+                if !self.imp.newton_failed(stats) {
+                    let h = self.ctl.shrink(h, 0.5, stats);
+                    self.set_h(h);
                 }
                 continue;
             };
             let safety =
                 0.9 * (2 * NEWTON_MAX_IT + 1) as f64 / (2 * NEWTON_MAX_IT + iterations) as f64;
             for r in 0..n {
-                self.sk[r] = self.opts.atol + self.opts.rtol * self.z[r].abs();
+                self.imp.sk[r] = atol + rtol * self.z[r].abs();
             }
-            let err = error_const(k) * self.wrms(&self.dcor);
+            let err = error_const(k) * self.imp.wrms(&self.dcor);
             if err.is_nan() || err > 1.0 {
-                stats.rejected += 1;
-                let factor = if err.is_finite() {
-                    MIN_FACTOR.max(safety * err.powf(-1.0 / (k + 1) as f64))
-                } else {
-                    MIN_FACTOR
-                };
-                self.set_h(factor * h);
+                let h = self
+                    .ctl
+                    .reject_with(h, err, 1.0 / (k + 1) as f64, safety, stats);
+                self.set_h(h);
                 continue;
             }
             // Accepted: D_{k+2} = d − D_{k+1}, D_{k+1} = d, D_i += D_{i+1}.
             stats.steps += 1;
             self.n_equal_steps += 1;
-            self.t_prev = self.t;
-            self.t = t_new;
-            self.t_f = t_eval;
-            self.jac_fresh = false;
-            if self.theta_max > THETA_REFRESH {
-                self.need_jac = true;
-            }
+            self.core.advance(&trial);
+            self.imp.accepted(sys);
             for r in 0..n {
                 let dc = self.dcor[r];
                 self.d[k + 2][r] = dc - self.d[k + 1][r];
@@ -451,7 +358,7 @@ impl Stepper for Bdf {
             }
             if self.n_equal_steps > k {
                 let norm_of =
-                    |this: &Self, j: usize, kk: usize| error_const(kk) * this.wrms(&this.d[j]);
+                    |this: &Self, j: usize, kk: usize| error_const(kk) * this.imp.wrms(&this.d[j]);
                 let err_m = if k > 1 {
                     norm_of(self, k, k - 1)
                 } else {
@@ -478,7 +385,7 @@ impl Stepper for Bdf {
                 }
                 let new_order = k + best - 1;
                 self.order = new_order;
-                let factor = MAX_FACTOR.min(safety * factors[best]);
+                let factor = self.ctl.fac_max().min(safety * factors[best]);
                 change_d(&mut self.d, new_order, factor);
                 self.h *= factor;
                 self.n_equal_steps = 0;
@@ -493,12 +400,8 @@ impl Stepper for Bdf {
         }
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn t_prev(&self) -> f64 {
-        self.t_prev
+    fn core(&self) -> &Core {
+        &self.core
     }
 
     fn y(&self) -> &[f64] {
@@ -510,12 +413,12 @@ impl Stepper for Bdf {
     }
 
     fn dense(&self, t: f64, y: &mut [f64], dy: &mut [f64]) {
-        if self.t == self.t_prev {
+        if self.core.t == self.core.t_prev {
             y.copy_from_slice(&self.d[0]);
             dy.copy_from_slice(&self.f_cur);
             return;
         }
-        self.interpolate(t.clamp(self.t_prev, self.t), y, dy);
+        self.interpolate(t.clamp(self.core.t_prev, self.core.t), y, dy);
     }
 }
 

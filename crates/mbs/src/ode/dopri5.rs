@@ -12,7 +12,7 @@
 //! Dense output on `θ = (t* − t)/h ∈ [0, 1]`:
 //! `y(θ) = r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))`.
 
-use super::common::{self, Restart, Stepper, clip_to_limit, h_floor, sys_err};
+use super::core::{Core, Restart, StepControl, Stepper, sys_err};
 use super::{OdeError, OdeSystem, Options, Stats};
 
 const C2: f64 = 1.0 / 5.0;
@@ -52,22 +52,14 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// Safety factor of the controller.
-const SAFE: f64 = 0.9;
 /// PI controller: exponent of the previous error (Hairer's `BETA`).
 const BETA: f64 = 0.04;
-/// Largest step decrease per step (`h_new ≥ h/5`, Hairer's `FAC1 = 0.2`).
-const FAC_DEC: f64 = 5.0;
-/// Largest step increase per step (`h_new ≤ 10h`, Hairer's `FAC2 = 10`).
-const FAC_INC: f64 = 10.0;
 
 /// DOPRI5 state and work vectors.
 pub(crate) struct Dopri5 {
-    opts: Options,
-    t: f64,
-    t_prev: f64,
+    core: Core,
+    ctl: StepControl,
     h_next: f64,
-    facold: f64,
     y: Vec<f64>,
     y_new: Vec<f64>,
     ytmp: Vec<f64>,
@@ -80,11 +72,11 @@ impl Dopri5 {
     pub(crate) fn new(n: usize, opts: &Options) -> Self {
         let v = || vec![0.0; n];
         Self {
-            opts: *opts,
-            t: 0.0,
-            t_prev: 0.0,
+            core: Core::new(opts),
+            // Hairer's dopri5.f: SAFE = 0.9, h/5 ≤ h_new ≤ 10h (FAC1 = 0.2,
+            // FAC2 = 10), err exponent 1/5 − 0.75·BETA.
+            ctl: StepControl::pi(0.9, 0.2, 10.0, 0.2 - BETA * 0.75, BETA),
             h_next: 0.0,
-            facold: 1e-4,
             y: v(),
             y_new: v(),
             ytmp: v(),
@@ -115,35 +107,20 @@ impl Stepper for Dopri5 {
         why: Restart,
         stats: &mut Stats,
     ) -> Result<(), OdeError<S::Error>> {
-        self.t = t;
-        self.t_prev = t;
         self.y.copy_from_slice(y);
-        self.facold = 1e-4;
-        stats.rhs_evals += 1;
-        sys.rhs(t_f, &self.y, &mut self.k[0])
-            .map_err(sys_err(t_f))?;
-        if self.k[0].iter().any(|v| !v.is_finite()) {
-            return Err(OdeError::NonFinite { t });
-        }
-        // Hairer's estimate at every restart; the user's h0 only at t0.
-        self.h_next = match (why, self.opts.h0) {
-            (Restart::Initial, Some(h0)) => h0,
-            _ => {
-                let (first, rest) = self.k.split_at_mut(1);
-                common::initial_step(
-                    sys,
-                    t_f,
-                    &self.y,
-                    &first[0],
-                    5,
-                    &self.opts,
-                    f64::INFINITY,
-                    &mut self.ytmp,
-                    &mut rest[0],
-                    stats,
-                )?
-            }
-        };
+        self.ctl.restart();
+        self.core.restart(sys, t, y, t_f, &mut self.k[0], stats)?;
+        let (first, rest) = self.k.split_at_mut(1);
+        self.h_next = self.core.first_step(
+            sys,
+            why,
+            &self.y,
+            &first[0],
+            5,
+            &mut self.ytmp,
+            &mut rest[0],
+            stats,
+        )?;
         Ok(())
     }
 
@@ -155,28 +132,13 @@ impl Stepper for Dopri5 {
         stats: &mut Stats,
     ) -> Result<(), OdeError<S::Error>> {
         let n = self.y.len();
-        let expo1 = 0.2 - BETA * 0.75;
-        let mut h = self.h_next.min(self.opts.h_max);
-        let mut last_rejected = false;
+        let (atol, rtol) = (self.core.opts.atol, self.core.opts.rtol);
+        let mut h = self.h_next.min(self.core.opts.h_max);
+        self.ctl.begin_step();
         loop {
-            if stats.steps + stats.rejected >= self.opts.max_steps {
-                return Err(OdeError::MaxSteps {
-                    t: self.t,
-                    steps: stats.steps + stats.rejected,
-                });
-            }
-            let (hh, lands) = clip_to_limit(self.t, h, t_limit);
-            h = hh;
-            if h < h_floor(&self.opts, self.t) && !lands {
-                return Err(OdeError::StepSizeTooSmall { t: self.t, h });
-            }
-            let t = self.t;
-            let t_new = if lands { t_limit } else { t + h };
-            let t_last = if lands && limit_is_breakpoint {
-                t_limit - common::breakpoint_shift(t_limit)
-            } else {
-                t_new
-            };
+            let trial = self.core.trial(h, t_limit, limit_is_breakpoint, stats)?;
+            h = trial.h;
+            let (t, t_last) = (self.core.t, trial.t_eval);
             let y = &self.y;
             {
                 let k = &self.k;
@@ -238,7 +200,7 @@ impl Stepper for Dopri5 {
             {
                 let (y, yn, k) = (&self.y, &self.y_new, &self.k);
                 for i in 0..n {
-                    let sk = self.opts.atol + self.opts.rtol * y[i].abs().max(yn[i].abs());
+                    let sk = atol + rtol * y[i].abs().max(yn[i].abs());
                     let e = h
                         * (E1 * k[0][i]
                             + E3 * k[2][i]
@@ -253,62 +215,47 @@ impl Stepper for Dopri5 {
             let err = (err / n.max(1) as f64).sqrt();
             if !err.is_finite() {
                 // A trial step produced NaN/inf: shrink hard and retry.
-                stats.rejected += 1;
-                h *= 0.25;
-                last_rejected = true;
-                if h < h_floor(&self.opts, self.t) {
-                    return Err(OdeError::NonFinite { t: self.t });
+                h = self.ctl.shrink(h, 0.25, stats);
+                if self.core.below_floor(h) {
+                    return Err(OdeError::NonFinite { t: self.core.t });
                 }
                 continue;
             }
-            let fac11 = err.powf(expo1);
-            if err <= 1.0 {
-                // Accept: PI proposal, dense coefficients, FSAL.
-                let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC_INC, FAC_DEC);
-                let mut h_new = h / fac;
-                if last_rejected {
-                    h_new = h_new.min(h);
-                }
-                self.facold = err.max(1e-4);
-                {
-                    let (y, yn, k) = (&self.y, &self.y_new, &self.k);
-                    let [r1, r2, r3, r4, r5] = &mut self.r;
-                    for i in 0..n {
-                        let ydiff = yn[i] - y[i];
-                        let bspl = h * k[0][i] - ydiff;
-                        r1[i] = y[i];
-                        r2[i] = ydiff;
-                        r3[i] = bspl;
-                        r4[i] = ydiff - h * k[6][i] - bspl;
-                        r5[i] = h
-                            * (D1 * k[0][i]
-                                + D3 * k[2][i]
-                                + D4 * k[3][i]
-                                + D5 * k[4][i]
-                                + D6 * k[5][i]
-                                + D7 * k[6][i]);
-                    }
-                }
-                self.t_prev = self.t;
-                self.t = t_new;
-                std::mem::swap(&mut self.y, &mut self.y_new);
-                self.k.swap(0, 6);
-                self.h_next = h_new;
-                stats.steps += 1;
-                return Ok(());
+            if err > 1.0 {
+                h = self.ctl.reject(h, err, stats);
+                continue;
             }
-            stats.rejected += 1;
-            last_rejected = true;
-            h /= (fac11 / SAFE).min(FAC_DEC);
+            // Accept: PI proposal, dense coefficients, FSAL.
+            self.h_next = self.ctl.accept(h, err);
+            {
+                let (y, yn, k) = (&self.y, &self.y_new, &self.k);
+                let [r1, r2, r3, r4, r5] = &mut self.r;
+                for i in 0..n {
+                    let ydiff = yn[i] - y[i];
+                    let bspl = h * k[0][i] - ydiff;
+                    r1[i] = y[i];
+                    r2[i] = ydiff;
+                    r3[i] = bspl;
+                    r4[i] = ydiff - h * k[6][i] - bspl;
+                    r5[i] = h
+                        * (D1 * k[0][i]
+                            + D3 * k[2][i]
+                            + D4 * k[3][i]
+                            + D5 * k[4][i]
+                            + D6 * k[5][i]
+                            + D7 * k[6][i]);
+                }
+            }
+            self.core.advance(&trial);
+            std::mem::swap(&mut self.y, &mut self.y_new);
+            self.k.swap(0, 6);
+            stats.steps += 1;
+            return Ok(());
         }
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn t_prev(&self) -> f64 {
-        self.t_prev
+    fn core(&self) -> &Core {
+        &self.core
     }
 
     fn y(&self) -> &[f64] {
@@ -320,13 +267,13 @@ impl Stepper for Dopri5 {
     }
 
     fn dense(&self, t: f64, y: &mut [f64], dy: &mut [f64]) {
-        let h = self.t - self.t_prev;
+        let h = self.core.t - self.core.t_prev;
         if h <= 0.0 {
             y.copy_from_slice(&self.y);
             dy.copy_from_slice(&self.k[0]);
             return;
         }
-        let th = ((t - self.t_prev) / h).clamp(0.0, 1.0);
+        let th = ((t - self.core.t_prev) / h).clamp(0.0, 1.0);
         let th1 = 1.0 - th;
         // dP/dθ of P = r1 + θ r2 + (θ−θ²) r3 + (θ²−θ³) r4 + θ²(1−θ)² r5.
         let d3 = 1.0 - 2.0 * th;

@@ -29,12 +29,9 @@
 //! `θ ≥ 0.99` or when `θ^(7−k)/(1−θ)·‖Δ‖` predicts no convergence within 7
 //! iterations.
 
-use super::common::{
-    self, NewtonVerdict, Restart, Stepper, clip_to_limit, h_floor, newton_test, sys_err,
-};
-use super::lu::NewtonMatrix;
+use super::core::{Core, Restart, StepControl, Stepper};
+use super::implicit::{Implicit, NewtonEquation, NewtonPolicy};
 use super::{OdeError, OdeSystem, Options, Stats};
-use nalgebra::DMatrix;
 
 const GAMMA: f64 = 0.25;
 pub(crate) const C: [f64; 6] = [0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0];
@@ -106,29 +103,39 @@ pub(crate) const B_STAR: [[f64; 3]; 6] = [
     ],
 ];
 
-/// Newton stopping threshold in the error-weighted norm.
-const NEWTON_TOL: f64 = 0.03;
-/// Newton iterations per stage before giving up.
-const NEWTON_MAX_IT: usize = 7;
-/// A step whose Newton contraction exceeded this refreshes `J` before the
-/// next step (convergence that slow is close to failing).
-const THETA_REFRESH: f64 = 0.5;
-/// A stage solve contracting slower than this blames a stale Jacobian (a
-/// linear problem with the exact `J` contracts at ~1e-6).
-const THETA_STALE: f64 = 0.05;
+/// Newton: at most 7 iterations, stop at `η‖Δ‖ ≤ 0.03`; refresh `J` after a
+/// step whose contraction exceeded 0.5 (that slow is close to failing), and
+/// count the extra iterations of stage solves contracting slower than 0.05
+/// (a linear problem with the exact `J` contracts at ~1e-6) against the
+/// Jacobian's cost.
+const NEWTON: NewtonPolicy = NewtonPolicy {
+    max_it: 7,
+    tol: 0.03,
+    theta_refresh: 0.5,
+    theta_stale: Some(0.05),
+};
 /// Step growth declined (to keep the LU factors) below this ratio.
 const KEEP_H_RATIO: f64 = 1.2;
-const SAFE: f64 = 0.9;
-const FAC_MIN: f64 = 0.2;
-const FAC_MAX: f64 = 5.0;
+
+/// The stage equation `z − hγ f(t_i, z) = ψ_i`: residual `ψ + hγ f(z) − z`.
+struct Stage<'a> {
+    psi: &'a [f64],
+    hg: f64,
+}
+
+impl NewtonEquation for Stage<'_> {
+    fn residual(&self, fz: &[f64], z: &[f64], del: &mut [f64]) {
+        for r in 0..del.len() {
+            del[r] = self.psi[r] + self.hg * fz[r] - z[r];
+        }
+    }
+}
 
 /// ESDIRK state and work vectors.
 pub(crate) struct Esdirk {
-    opts: Options,
-    t: f64,
-    t_prev: f64,
-    /// Time at which `f_cur` and `J` are evaluated for the current state.
-    t_f: f64,
+    core: Core,
+    ctl: StepControl,
+    imp: Implicit,
     h_next: f64,
     y: Vec<f64>,
     y_prev: Vec<f64>,
@@ -142,32 +149,16 @@ pub(crate) struct Esdirk {
     has_prev: bool,
     psi: Vec<f64>,
     z: Vec<f64>,
-    del: Vec<f64>,
-    fz: Vec<f64>,
-    sk: Vec<f64>,
-    jac: DMatrix<f64>,
-    lu: NewtonMatrix,
-    /// Step size of the current LU factors (NaN: none).
-    lu_h: f64,
-    /// `J` was evaluated at the current state.
-    jac_fresh: bool,
-    /// Evaluate `J` before the next attempt.
-    need_jac: bool,
-    eta: f64,
-    theta_max: f64,
-    /// Newton iterations beyond the first, in stage solves that contracted
-    /// slower than [`THETA_STALE`], since the last Jacobian.
-    extra_iterations: usize,
 }
 
 impl Esdirk {
     pub(crate) fn new(n: usize, opts: &Options) -> Self {
         let v = || vec![0.0; n];
         Self {
-            opts: *opts,
-            t: 0.0,
-            t_prev: 0.0,
-            t_f: 0.0,
+            core: Core::new(opts),
+            // h_new = h·clamp(0.9·err^(−1/4), 0.2, 5).
+            ctl: StepControl::elementary(0.9, 0.2, 5.0, 0.25),
+            imp: Implicit::new(n, NEWTON),
             h_next: 0.0,
             y: v(),
             y_prev: v(),
@@ -177,24 +168,7 @@ impl Esdirk {
             has_prev: false,
             psi: v(),
             z: v(),
-            del: v(),
-            fz: v(),
-            sk: v(),
-            jac: DMatrix::zeros(n, n),
-            lu: NewtonMatrix::new(n),
-            lu_h: f64::NAN,
-            jac_fresh: false,
-            need_jac: true,
-            eta: 1.0,
-            theta_max: 0.0,
-            extra_iterations: 0,
         }
-    }
-
-    fn wrms(&self, v: &[f64]) -> f64 {
-        let n = v.len().max(1) as f64;
-        let s: f64 = v.iter().zip(&self.sk).map(|(x, s)| (x / s) * (x / s)).sum();
-        (s / n).sqrt()
     }
 
     /// All implicit stages; `Ok(false)`: Newton failed.
@@ -207,11 +181,12 @@ impl Esdirk {
     ) -> Result<bool, OdeError<S::Error>> {
         let n = self.y.len();
         let hg = h * GAMMA;
-        self.theta_max = 0.0;
+        self.imp.begin_trial();
         self.kn[0].copy_from_slice(&self.f_cur);
         // Stage predictor: the previous step's dense output extrapolated to
         // t + c_i h (3rd order), or, right after a restart, ψ_i + hγ k_{i−1}.
-        let h_prev = self.t - self.t_prev;
+        let t = self.core.t;
+        let h_prev = t - self.core.t_prev;
         let predict = self.has_prev && h_prev > 0.0;
         for i in 1..6 {
             let mut bp = [0.0; 6];
@@ -238,8 +213,13 @@ impl Esdirk {
                     self.psi[r] + hg * self.kn[i - 1][r]
                 };
             }
-            let ti = if i == 5 { t_last } else { self.t + C[i] * h };
-            if !self.newton(sys, ti, hg, stats)? {
+            let ti = if i == 5 { t_last } else { t + C[i] * h };
+            let mut eq = Stage { psi: &self.psi, hg };
+            if self
+                .imp
+                .newton(sys, ti, &mut self.z, &mut eq, stats)?
+                .is_none()
+            {
                 return Ok(false);
             }
             let inv = 1.0 / hg;
@@ -249,53 +229,6 @@ impl Esdirk {
             }
         }
         Ok(true)
-    }
-
-    fn newton<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        ti: f64,
-        hg: f64,
-        stats: &mut Stats,
-    ) -> Result<bool, OdeError<S::Error>> {
-        let n = self.y.len();
-        let mut dnorm_old = 0.0;
-        for it in 0..NEWTON_MAX_IT {
-            stats.rhs_evals += 1;
-            stats.newton_iterations += 1;
-            sys.rhs(ti, &self.z, &mut self.fz).map_err(sys_err(ti))?;
-            for r in 0..n {
-                self.del[r] = self.psi[r] + hg * self.fz[r] - self.z[r];
-            }
-            self.lu.solve(self.jac.as_slice(), &mut self.del);
-            for r in 0..n {
-                self.z[r] += self.del[r];
-            }
-            let dnorm = self.wrms(&self.del);
-            if !dnorm.is_finite() {
-                return Ok(false);
-            }
-            match newton_test(
-                it,
-                NEWTON_MAX_IT,
-                dnorm,
-                dnorm_old,
-                NEWTON_TOL,
-                &mut self.eta,
-                &mut self.theta_max,
-            ) {
-                NewtonVerdict::Diverged => return Ok(false),
-                NewtonVerdict::Converged => {
-                    if it > 0 && dnorm / dnorm_old > THETA_STALE {
-                        self.extra_iterations += it;
-                    }
-                    return Ok(true);
-                }
-                NewtonVerdict::Continue => {}
-            }
-            dnorm_old = dnorm;
-        }
-        Ok(false)
     }
 }
 
@@ -309,40 +242,20 @@ impl Stepper for Esdirk {
         why: Restart,
         stats: &mut Stats,
     ) -> Result<(), OdeError<S::Error>> {
-        self.t = t;
-        self.t_prev = t;
-        self.t_f = t_f;
         self.y.copy_from_slice(y);
-        stats.rhs_evals += 1;
-        sys.rhs(t_f, &self.y, &mut self.f_cur)
-            .map_err(sys_err(t_f))?;
-        if self.f_cur.iter().any(|v| !v.is_finite()) {
-            return Err(OdeError::NonFinite { t });
-        }
-        if why == Restart::Initial {
-            self.need_jac = true;
-        }
-        // After a breakpoint or an event the old Jacobian is kept: a mode
-        // switch that makes it too wrong shows up as slow or failing Newton
-        // iterations, which refresh it (cheaper than refreshing at every
-        // tyre lift-off when the change is mild).
-        self.jac_fresh = false;
+        self.core.restart(sys, t, y, t_f, &mut self.f_cur, stats)?;
+        self.imp.restart(why == Restart::Initial);
         self.has_prev = false;
-        self.h_next = match (why, self.opts.h0) {
-            (Restart::Initial, Some(h0)) => h0,
-            _ => common::initial_step(
-                sys,
-                t_f,
-                &self.y,
-                &self.f_cur,
-                4,
-                &self.opts,
-                f64::INFINITY,
-                &mut self.z,
-                &mut self.fz,
-                stats,
-            )?,
-        };
+        self.h_next = self.core.first_step(
+            sys,
+            why,
+            &self.y,
+            &self.f_cur,
+            4,
+            &mut self.z,
+            &mut self.imp.fz,
+            stats,
+        )?;
         Ok(())
     }
 
@@ -354,60 +267,27 @@ impl Stepper for Esdirk {
         stats: &mut Stats,
     ) -> Result<(), OdeError<S::Error>> {
         let n = self.y.len();
-        let mut h = self.h_next.min(self.opts.h_max);
-        let mut last_rejected = false;
+        let (atol, rtol) = (self.core.opts.atol, self.core.opts.rtol);
+        let mut h = self.h_next.min(self.core.opts.h_max);
+        self.ctl.begin_step();
         loop {
-            if stats.steps + stats.rejected >= self.opts.max_steps {
-                return Err(OdeError::MaxSteps {
-                    t: self.t,
-                    steps: stats.steps + stats.rejected,
-                });
-            }
-            let (hh, lands) = clip_to_limit(self.t, h, t_limit);
-            h = hh;
-            if h < h_floor(&self.opts, self.t) && !lands {
-                return Err(OdeError::StepSizeTooSmall { t: self.t, h });
-            }
-            let t_new = if lands { t_limit } else { self.t + h };
-            let t_last = if lands && limit_is_breakpoint {
-                t_limit - common::breakpoint_shift(t_limit)
-            } else {
-                t_new
-            };
-            if self.need_jac {
-                stats.jacobian_evals += 1;
-                sys.jacobian(self.t_f, &self.y, &mut self.jac)
-                    .map_err(sys_err(self.t_f))?;
-                self.need_jac = false;
-                self.jac_fresh = true;
-                self.extra_iterations = 0;
-                self.lu_h = f64::NAN;
-            }
-            if self.lu_h != h {
-                stats.lu_decompositions += 1;
-                if self.lu.factor(h * GAMMA, self.jac.as_slice()).is_err() {
-                    self.lu_h = f64::NAN;
-                    stats.rejected += 1;
-                    last_rejected = true;
-                    h *= 0.5;
-                    continue;
-                }
-                self.lu_h = h;
+            let trial = self.core.trial(h, t_limit, limit_is_breakpoint, stats)?;
+            h = trial.h;
+            let t_f = self.core.t_f;
+            self.imp
+                .update_jacobian(sys, t_f, &self.y, None, self.core.t, stats)?;
+            if !self.imp.factor(h * GAMMA, stats) {
+                h = self.ctl.shrink(h, 0.5, stats);
+                continue;
             }
             for r in 0..n {
-                self.sk[r] = self.opts.atol + self.opts.rtol * self.y[r].abs();
+                self.imp.sk[r] = atol + rtol * self.y[r].abs();
             }
-            if !self.stages(sys, h, t_last, stats)? {
-                stats.newton_failures += 1;
-                if !self.jac_fresh {
-                    self.need_jac = true;
-                } else {
-                    stats.rejected += 1;
-                    last_rejected = true;
-                    h *= 0.25;
-                    self.eta = 1.0;
-                    if h < h_floor(&self.opts, self.t) {
-                        return Err(OdeError::StepSizeTooSmall { t: self.t, h });
+            if !self.stages(sys, h, trial.t_eval, stats)? {
+                if !self.imp.newton_failed(stats) {
+                    h = self.ctl.shrink(h, 0.25, stats);
+                    if self.core.below_floor(h) {
+                        return Err(OdeError::StepSizeTooSmall { t: self.core.t, h });
                     }
                 }
                 continue;
@@ -418,58 +298,41 @@ impl Stepper for Esdirk {
                 for (j, kj) in self.kn.iter().enumerate() {
                     s += (A[5][j] - BHAT[j]) * kj[r];
                 }
-                self.del[r] = h * s;
-                self.sk[r] = self.opts.atol + self.opts.rtol * self.y[r].abs().max(self.z[r].abs());
+                self.imp.del[r] = h * s;
+                self.imp.sk[r] = atol + rtol * self.y[r].abs().max(self.z[r].abs());
             }
-            self.lu.solve(self.jac.as_slice(), &mut self.del);
-            let err = self.wrms(&self.del);
+            self.imp.solve_del();
+            let err = self.imp.wrms(&self.imp.del);
             if !err.is_finite() {
-                stats.rejected += 1;
-                last_rejected = true;
-                h *= 0.25;
-                if h < h_floor(&self.opts, self.t) {
-                    return Err(OdeError::NonFinite { t: self.t });
+                h = self.ctl.shrink(h, 0.25, stats);
+                if self.core.below_floor(h) {
+                    return Err(OdeError::NonFinite { t: self.core.t });
                 }
                 continue;
             }
-            let fac = SAFE * err.max(1e-10).powf(-0.25);
-            if err <= 1.0 {
-                std::mem::swap(&mut self.y_prev, &mut self.y);
-                self.y.copy_from_slice(&self.z);
-                std::mem::swap(&mut self.k, &mut self.kn);
-                self.f_cur.copy_from_slice(&self.k[5]);
-                self.has_prev = true;
-                self.t_prev = self.t;
-                self.t = t_new;
-                self.t_f = t_last;
-                self.jac_fresh = false;
-                // Refresh J when Newton is close to failing, or when the
-                // slow-contraction iterations since the last J exceed what a
-                // new one costs.
-                if self.theta_max > THETA_REFRESH || self.extra_iterations > sys.jacobian_cost() {
-                    self.need_jac = true;
-                }
-                let fac_max = if last_rejected { 1.0 } else { FAC_MAX };
-                let mut h_new = h * fac.clamp(FAC_MIN, fac_max);
-                if !self.need_jac && h_new >= h && h_new <= KEEP_H_RATIO * h {
-                    h_new = h;
-                }
-                self.h_next = h_new;
-                stats.steps += 1;
-                return Ok(());
+            if err > 1.0 {
+                h = self.ctl.reject(h, err, stats);
+                continue;
             }
-            stats.rejected += 1;
-            last_rejected = true;
-            h *= fac.max(FAC_MIN);
+            std::mem::swap(&mut self.y_prev, &mut self.y);
+            self.y.copy_from_slice(&self.z);
+            std::mem::swap(&mut self.k, &mut self.kn);
+            self.f_cur.copy_from_slice(&self.k[5]);
+            self.has_prev = true;
+            self.core.advance(&trial);
+            self.imp.accepted(sys);
+            let mut h_new = self.ctl.accept(h, err);
+            if !self.imp.jacobian_pending() && h_new >= h && h_new <= KEEP_H_RATIO * h {
+                h_new = h;
+            }
+            self.h_next = h_new;
+            stats.steps += 1;
+            return Ok(());
         }
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn t_prev(&self) -> f64 {
-        self.t_prev
+    fn core(&self) -> &Core {
+        &self.core
     }
 
     fn y(&self) -> &[f64] {
@@ -481,13 +344,13 @@ impl Stepper for Esdirk {
     }
 
     fn dense(&self, t: f64, y: &mut [f64], dy: &mut [f64]) {
-        let h = self.t - self.t_prev;
+        let h = self.core.t - self.core.t_prev;
         if h <= 0.0 {
             y.copy_from_slice(&self.y);
             dy.copy_from_slice(&self.f_cur);
             return;
         }
-        let th = ((t - self.t_prev) / h).clamp(0.0, 1.0);
+        let th = ((t - self.core.t_prev) / h).clamp(0.0, 1.0);
         let mut b = [0.0; 6];
         let mut db = [0.0; 6];
         for i in 0..6 {

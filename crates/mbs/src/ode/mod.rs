@@ -47,6 +47,28 @@
 //!   larger than the Runge–Kutta methods' (see `tests/ode_stiff.rs`). Best
 //!   on stiff problems whose fast modes are strongly damped.
 //!
+//! # Structure
+//! One loop (`driver.rs`) drives every method through the same stepper
+//! interface: argument checks, output by dense output, event location,
+//! breakpoints. What the methods share lives in one core, so that a method
+//! file holds only its formulas (tableau or difference table, error
+//! estimate, dense output) and the order of its operations in a step:
+//! * `core.rs` — the stepper interface; the state every method keeps
+//!   (options, time, the time at which `f` of the current state was
+//!   evaluated); the restart preamble (`f` at the restart with its
+//!   finiteness check, the first step: the user's `h0` at `t0`, else
+//!   Hairer's estimate); the head of every trial step (step budget,
+//!   landing exactly on the next breakpoint or the end, the step floor,
+//!   the breakpoint side of the last stage); the step-size controller
+//!   (safety factor, bounds of `h_new/h`, no growth right after a rejection;
+//!   Hairer's PI form for DOPRI5, the elementary form for ESDIRK and BDF,
+//!   each method giving its constants).
+//! * `implicit.rs` — what ESDIRK and BDF share: the Jacobian and the Newton
+//!   matrix (with the half-size second-order reduction of `lu.rs`), the
+//!   modified Newton iteration with Hairer & Wanner's convergence monitor,
+//!   and the refresh policy (when `J` and the LU factors are renewed, the
+//!   retry after a Newton failure), with each method's constants.
+//!
 //! # Error control
 //! With the weights `sc_i = atol + rtol·max(|y_i(t)|, |y_i(t+h)|)` (BDF:
 //! `atol + rtol·|y_i(t+h)|`) a step is accepted when the weighted RMS norm
@@ -116,11 +138,12 @@
 //! ```
 
 mod bdf;
-mod common;
+mod core;
 mod dopri5;
 mod driver;
 mod error;
 mod esdirk;
+mod implicit;
 /// The dense LU of the implicit integrators (public only for the `lu` benchmark).
 #[doc(hidden)]
 pub mod lu;
