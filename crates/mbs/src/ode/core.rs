@@ -399,3 +399,76 @@ impl StepControl {
         self.rejected = true;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A step that nearly reaches the limit is stretched to land on it (the
+    /// limit itself is assigned as the end time, so the tolerances of 1e-15
+    /// s below only keep float comparisons out of the test; they are
+    /// attained exactly); on a breakpoint its last stage is evaluated `δ`
+    /// before it; a free step below the floor is an error.
+    #[test]
+    fn trial_lands_on_the_limit() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-15;
+        let mut core = Core::new(&Options::default());
+        core.t = 0.3;
+        let stats = Stats::default();
+        let free: Trial = core.trial::<()>(0.1, 1.0, true, &stats).unwrap();
+        assert!(close(free.h, 0.1) && close(free.t_new, 0.4) && close(free.t_eval, 0.4));
+        // 0.3 + 1.01·0.695 ≥ 1: lands.
+        let lands: Trial = core.trial::<()>(0.695, 1.0, true, &stats).unwrap();
+        assert!(close(lands.h, 0.7) && close(lands.t_new, 1.0));
+        assert!(close(lands.t_eval, 1.0 - breakpoint_shift(1.0)));
+        assert!(lands.t_eval < 1.0);
+        let end: Trial = core.trial::<()>(0.695, 1.0, false, &stats).unwrap();
+        assert!(close(end.t_eval, 1.0));
+        assert!(matches!(
+            core.trial::<()>(1e-20, 1.0, false, &stats),
+            Err(OdeError::StepSizeTooSmall { .. })
+        ));
+    }
+
+    /// Both forms of the controller evaluate
+    /// `h·clamp(safe·err^(−α), fac_min, fac_max)` (β = 0, no history): equal
+    /// to the closed form within 1e-15 relative (the forms differ by a few
+    /// roundings of about 1.1e-16 each), clamped at both ends, and without
+    /// growth after a rejection.
+    #[test]
+    fn controller_forms_agree_with_the_formula() {
+        let (safe, fmin, fmax, alpha) = (0.9, 0.2, 5.0, 0.25);
+        let h = 0.01;
+        for err in [1e-12, 1e-3, 0.2, 0.7, 1.0, 3.0, 50.0, 1e6] {
+            let want = h * (safe * f64::powf(err, -alpha)).clamp(fmin, fmax);
+            let mut pi = StepControl::pi(safe, fmin, fmax, alpha, 0.0);
+            let mut el = StepControl::elementary(safe, fmin, fmax, alpha);
+            let mut stats = Stats::default();
+            let got = if err <= 1.0 {
+                [pi.accept(h, err), el.accept(h, err)]
+            } else {
+                [pi.reject(h, err, &mut stats), el.reject(h, err, &mut stats)]
+            };
+            for g in got {
+                assert!((g - want).abs() <= 1e-15 * want, "err {err}: {g} vs {want}");
+            }
+        }
+        let mut el = StepControl::elementary(safe, fmin, fmax, alpha);
+        let mut stats = Stats::default();
+        el.begin_step();
+        let h2 = el.reject(h, 2.0, &mut stats);
+        assert_eq!(stats.rejected, 1);
+        // Relative 1e-15: one rounding of the product.
+        let after = el.accept(h2, 1e-8);
+        assert!(
+            (after - h2).abs() <= 1e-15 * h2,
+            "no growth after a rejection"
+        );
+        el.begin_step();
+        let grown = el.accept(h2, 1e-8);
+        assert!(
+            (grown - fmax * h2).abs() <= 1e-15 * grown,
+            "growth capped at fac_max"
+        );
+    }
+}

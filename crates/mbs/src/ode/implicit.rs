@@ -305,3 +305,97 @@ impl Implicit {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `y' = A y` with `A` constant: the equation `z − s A z = b`.
+    struct Linear(DMatrix<f64>);
+    impl OdeSystem for Linear {
+        type Error = std::convert::Infallible;
+        fn dim(&self) -> usize {
+            self.0.nrows()
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error> {
+            let v = &self.0 * nalgebra::DVector::from_column_slice(y);
+            dy.copy_from_slice(v.as_slice());
+            Ok(())
+        }
+        fn jacobian(
+            &mut self,
+            _t: f64,
+            _y: &[f64],
+            jac: &mut DMatrix<f64>,
+        ) -> Result<(), Self::Error> {
+            jac.copy_from(&self.0);
+            Ok(())
+        }
+    }
+
+    struct Shifted<'a> {
+        b: &'a [f64],
+        s: f64,
+    }
+    impl NewtonEquation for Shifted<'_> {
+        fn residual(&self, fz: &[f64], z: &[f64], del: &mut [f64]) {
+            for r in 0..del.len() {
+                del[r] = self.b[r] + self.s * fz[r] - z[r];
+            }
+        }
+    }
+
+    const POLICY: NewtonPolicy = NewtonPolicy {
+        max_it: 7,
+        tol: 0.03,
+        theta_refresh: 0.5,
+        theta_stale: Some(0.05),
+    };
+
+    /// With the exact Jacobian, modified Newton solves a linear equation in
+    /// one correction (the second only confirms it): the solution agrees
+    /// with a direct solve of `(I − sA) z = b` to 1e-12 (condition number
+    /// ≈ 10, round-off only). A stale Jacobian is renewed after a failure;
+    /// a fresh one is not.
+    #[test]
+    fn newton_solves_a_linear_equation_and_renews_a_stale_jacobian() {
+        // A stiff, non-symmetric 3 × 3 (odd: the full Newton matrix).
+        let a = DMatrix::from_row_slice(3, 3, &[-50.0, 2.0, 0.0, 1.0, -3.0, 0.5, 0.0, 4.0, -1.0]);
+        let mut sys = Linear(a.clone());
+        let mut imp = Implicit::new(3, POLICY);
+        let mut stats = Stats::default();
+        imp.sk.fill(1e-6);
+        imp.update_jacobian(&mut sys, 0.0, &[0.0; 3], None, 0.0, &mut stats)
+            .unwrap();
+        let s = 0.1;
+        assert!(imp.factor(s, &mut stats));
+        assert!(imp.factor(s, &mut stats), "kept for the same s");
+        assert_eq!(stats.lu_decompositions, 1);
+        let b = [1.0, -2.0, 0.5];
+        let mut z = [0.0; 3];
+        imp.begin_trial();
+        let it = imp
+            .newton(&mut sys, 0.0, &mut z, &mut Shifted { b: &b, s }, &mut stats)
+            .unwrap();
+        assert!(matches!(it, Some(1 | 2)), "{it:?}");
+        let m = DMatrix::identity(3, 3) - a * s;
+        let want = m
+            .lu()
+            .solve(&nalgebra::DVector::from_column_slice(&b))
+            .unwrap();
+        for r in 0..3 {
+            assert!(
+                (z[r] - want[r]).abs() < 1e-12,
+                "{r}: {} vs {}",
+                z[r],
+                want[r]
+            );
+        }
+        // J is fresh: a failure shrinks the step; once stale, it renews J.
+        assert!(!imp.newton_failed(&mut stats));
+        imp.accepted(&sys);
+        assert!(imp.newton_failed(&mut stats));
+        assert!(imp.jacobian_pending());
+        assert_eq!(stats.newton_failures, 2);
+    }
+}
