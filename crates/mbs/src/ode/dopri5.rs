@@ -12,7 +12,7 @@
 //! Dense output on `θ = (t* − t)/h ∈ [0, 1]`:
 //! `y(θ) = r1 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5)))`.
 
-use super::core::{Core, Restart, StepControl, Stepper, sys_err};
+use super::stepper::{Core, Restart, StepControl, Stepper, sys_err};
 use super::{OdeError, OdeSystem, Options, Stats};
 
 const C2: f64 = 1.0 / 5.0;

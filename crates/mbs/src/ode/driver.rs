@@ -2,7 +2,7 @@
 //! dense output, event location, breakpoints.
 
 use super::bdf::Bdf;
-use super::core::{Restart, Stepper, breakpoint_shift};
+use super::stepper::{Restart, Stepper, breakpoint_shift};
 use super::dopri5::Dopri5;
 use super::esdirk::Esdirk;
 use super::{EventAction, EventRecord, Method, OdeError, OdeSystem, Options, Stats, Summary};

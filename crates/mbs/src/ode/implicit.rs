@@ -18,7 +18,7 @@
 //!
 //! Each method supplies its implicit equation as a [`NewtonEquation`].
 
-use super::core::{sys_err, wrms};
+use super::stepper::{sys_err, wrms};
 use super::lu::NewtonMatrix;
 use super::{OdeError, OdeSystem, Stats};
 use nalgebra::DMatrix;

@@ -53,7 +53,7 @@
 //! breakpoints. What the methods share lives in one core, so that a method
 //! file holds only its formulas (tableau or difference table, error
 //! estimate, dense output) and the order of its operations in a step:
-//! * `core.rs` — the stepper interface; the state every method keeps
+//! * `stepper.rs` — the stepper interface; the state every method keeps
 //!   (options, time, the time at which `f` of the current state was
 //!   evaluated); the restart preamble (`f` at the restart with its
 //!   finiteness check, the first step: the user's `h0` at `t0`, else
@@ -138,7 +138,7 @@
 //! ```
 
 mod bdf;
-mod core;
+mod stepper;
 mod dopri5;
 mod driver;
 mod error;
