@@ -1,5 +1,7 @@
-//! Peak memory of `tbus mbs` and `tbus linear` does not grow with the length of the
-//! run: both stream their rows to the CSV file as they compute them (issue #11).
+//! Peak memory of `tbus mbs`, `tbus linear` and `tbus study` does not grow with the
+//! length of the run: they stream their rows to the CSV files as they compute them,
+//! and the output times are a grid computed on demand (`road::Times`), never held
+//! (issue #11).
 //!
 //! Measured from outside: the child's `VmHWM` (peak resident set) from
 //! `/proc/PID/status`, polled until it exits. Linux only (elsewhere the test
@@ -53,8 +55,9 @@ fn a_29_body_run_six_times_longer_needs_no_more_memory() {
     assert!(s1.success() && s2.success());
     let (short, long) = (short.expect("VmHWM"), long.expect("VmHWM"));
     // 20 000 more samples. Holding the run in memory cost 4.2 kB per sample
-    // (84 MB here); streaming costs the output times, 8 bytes per sample
-    // (0.16 MB). 10 MB separates the two with room for allocator noise.
+    // (84 MB here); streaming with the times held cost 8 bytes per sample
+    // (0.16 MB), and nothing with the grid. 10 MB separates them with room for
+    // allocator noise.
     let growth = long.saturating_sub(short);
     assert!(
         growth < 10_000_000,
@@ -83,8 +86,8 @@ fn a_linear_run_ten_times_longer_needs_no_more_memory() {
     assert!(s1.success() && s2.success());
     let (short, long) = (short.expect("VmHWM"), long.expect("VmHWM"));
     // 180 000 more samples. Collecting the response, its history and its text cost
-    // 0.5 kB per sample (90 MB here); streaming in blocks costs the output times
-    // (8 bytes per sample, 1.4 MB). 10 MB separates the two.
+    // 0.5 kB per sample (90 MB here); streaming in blocks with the times held cost
+    // 8 bytes per sample (1.4 MB), and nothing with the grid. 10 MB separates them.
     let growth = long.saturating_sub(short);
     assert!(
         growth < 10_000_000,
@@ -95,4 +98,37 @@ fn a_linear_run_ten_times_longer_needs_no_more_memory() {
     );
     let text = std::fs::read_to_string(dir.join("long.csv")).expect("long.csv");
     assert_eq!(common::column(&text, "z").len(), 200_001);
+}
+
+#[test]
+fn a_study_two_and_a_half_times_longer_needs_no_more_memory() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("SKIPPED: no /proc on this system, peak memory not measured");
+        return;
+    }
+    let dir = common::fresh_dir("memory", "study");
+    // From 80 s on every bounded buffer of the study is at its cap (the body's
+    // decay window at 20 s, the page's PSD segment at 8192 samples), so the peak
+    // stays where it is: measured 106.9 MB at 80 s, 105.8 MB at 160 s, 107.6 MB at
+    // 320 s (it was 105.9 → 111.8 MB from 80 to 320 s with the times held, and
+    // 0.63 kB per sample with the records held, 76 MB for the 120 000 more samples
+    // here). 6 MB separates them with room for allocator noise.
+    let (short, s1) = peak_rss(&["study", "--t-end", "80", "--out", "short"], &dir);
+    let (long, s2) = peak_rss(&["study", "--t-end", "200", "--out", "long"], &dir);
+    assert!(s1.success() && s2.success());
+    let (short, long) = (short.expect("VmHWM"), long.expect("VmHWM"));
+    let growth = long.saturating_sub(short);
+    assert!(
+        growth < 6_000_000,
+        "peak memory grew by {:.1} MB from 80 s to 200 s ({:.1} → {:.1} MB)",
+        growth as f64 / 1e6,
+        short as f64 / 1e6,
+        long as f64 / 1e6
+    );
+    // Both models' files are whole: a header and 200 001 rows each.
+    for f in ["linear.csv", "nonlinear.csv"] {
+        let text = std::fs::read_to_string(dir.join("long").join(f)).expect("csv");
+        let rows = text.lines().filter(|l| !l.starts_with('#')).count();
+        assert_eq!(rows, 1 + 200_001, "{f}");
+    }
 }

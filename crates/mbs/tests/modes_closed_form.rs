@@ -8,7 +8,7 @@
 #[path = "common/old_modes.rs"]
 mod old_modes;
 
-use mbs::samples::{Vehicle7, vehicle7};
+use mbs::samples::{QuarterCar, quarter_car};
 use mbs::{EquilibriumOptions, Linearization, Model, System, linearize, modal_analysis};
 use mbs::{Mode, static_equilibrium};
 use nalgebra::{Complex, DMatrix};
@@ -194,7 +194,7 @@ fn matches_the_nalgebra_route_on_the_example_models() {
         .join("../../docs/mbs-example-model.toml");
     for model in [
         Model::from_file(&path).unwrap(),
-        vehicle7(&Vehicle7::example()).unwrap(),
+        quarter_car(&QuarterCar::heavy()).unwrap(),
     ] {
         let mut sys = System::flat(model);
         let q0 = sys.model().q0().to_vec();

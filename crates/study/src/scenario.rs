@@ -234,7 +234,7 @@ impl Scenario {
                 t_end: self.t_end,
             });
         }
-        let n = self.times().len();
+        let n = self.samples();
         if n < 3 {
             return Err(StudyError::TooFewSamples {
                 t_end: self.t_end,
@@ -245,10 +245,24 @@ impl Scenario {
         Ok(())
     }
 
-    /// The output times `i / f_s`, `i = 0 … ⌊t_end·f_s⌋` (s).
+    /// The output times `i / f_s`, `i = 0 … ⌊t_end·f_s⌋` (s), as a list
+    /// ([`Self::grid`] without holding them).
     pub fn times(&self) -> Vec<f64> {
-        let n = (self.t_end * self.sample_rate + 1e-9).floor() as usize;
-        (0..=n).map(|i| i as f64 / self.sample_rate).collect()
+        self.grid().to_vec()
+    }
+
+    /// The output times of [`Self::times`] as a grid computed on demand (the same
+    /// values, bit for bit): what the streaming runs take, so that a long record
+    /// does not hold its time axis.
+    #[must_use]
+    pub fn grid(&self) -> road::Times<'static> {
+        road::Times::uniform(self.samples(), self.sample_rate)
+    }
+
+    /// The number of output times, `⌊t_end·f_s⌋ + 1`.
+    #[must_use]
+    pub fn samples(&self) -> usize {
+        (self.t_end * self.sample_rate + 1e-9).floor() as usize + 1
     }
 
     /// The passage of `tyres` over the track at the constant speed, front axle at

@@ -43,7 +43,7 @@ fn model_error(context: &str, reason: String) -> CliError {
 /// over the run: heights and slopes against the tyre size, obstacles that no tyre
 /// reaches, and wavelengths against the output rate.
 pub fn road(sc: &Scenario, passage: &Passage, radii: &[f64]) -> Result<()> {
-    let times = sc.times();
+    let times = sc.grid();
     let t_end = sc.t_end;
     // Per kind of warning, the tyres it concerns with the worst value and time:
     // one line per kind, not one per tyre.
@@ -61,7 +61,7 @@ pub fn road(sc: &Scenario, passage: &Passage, radii: &[f64]) -> Result<()> {
                 worst_slope = (slope, t);
             }
         };
-        for &t in &times {
+        for t in times.iter() {
             consider(t, passage.excitation(i, t));
         }
         let mut jump: Option<(f64, f64)> = None;
@@ -230,12 +230,13 @@ fn wavelengths(sc: &Scenario, track: &Track) {
     }
 }
 
-/// Memory `tbus study` holds per output sample (bytes): the output time grid
-/// only, since both models stream their rows into the CSVs and the bounded
-/// accumulators (`study::StudyPass`, `html::PageRecorder`). Measured with
-/// `/usr/bin/time -f %M tbus study --t-end T`: 105.9 MB at 80 s, 111.8 MB at
-/// 320 s, so 25 bytes per sample above a bounded ~110 MB; 40 leaves margin.
-pub const STUDY_BYTES_PER_SAMPLE: f64 = 40.0;
+/// Memory `tbus study` holds per output sample (bytes): none that grows, since
+/// both models stream their rows into the CSVs and the bounded accumulators
+/// (`study::StudyPass`, `html::PageRecorder`) and the output times are a grid
+/// computed on demand. Measured with `/usr/bin/time -f %M tbus study --t-end T`:
+/// 106.9 MB at 80 s, 105.8 MB at 160 s, 107.6 MB at 320 s (bounded); 4 bytes a
+/// sample keeps the estimate above that noise.
+pub const STUDY_BYTES_PER_SAMPLE: f64 = 4.0;
 
 /// Memory a 29-body run collected into a history holds per output sample
 /// (bytes): ≈ 30 columns of 8 bytes and the copy of the paper's columns
@@ -243,9 +244,10 @@ pub const STUDY_BYTES_PER_SAMPLE: f64 = 40.0;
 pub const RUN_BYTES_PER_SAMPLE: f64 = 0.4e3;
 
 /// Memory a streamed run (`tbus mbs`, written to its CSV as it is computed)
-/// holds per output sample (bytes): the output times. Measured: 7.5 MB peak at
-/// `--t-end 20` and 7.9 MB at `--t-end 40`, 18 bytes per sample.
-pub const STREAM_BYTES_PER_SAMPLE: f64 = 24.0;
+/// holds per output sample (bytes): none that grows (the output times are a
+/// grid computed on demand). Measured: 8.9 MB peak at `--t-end 20` and 8.6 MB at
+/// `--t-end 40`; 4 bytes a sample keeps the estimate above that noise.
+pub const STREAM_BYTES_PER_SAMPLE: f64 = 4.0;
 
 /// Above this a run warns (bytes).
 pub const MEMORY_WARN: f64 = 1e9;
@@ -255,7 +257,7 @@ pub const MEMORY_WARN: f64 = 1e9;
 /// more than the memory available now (`MemAvailable` of `/proc/meminfo`,
 /// where there is one). `what` names the run in the message.
 pub fn memory(sc: &Scenario, bytes_per_sample: f64, what: &str) -> Result<()> {
-    let samples = sc.times().len() as f64;
+    let samples = sc.samples() as f64;
     let need = samples * bytes_per_sample;
     let gb = need / 1e9;
     if let Some(avail) = available_memory()

@@ -113,7 +113,7 @@ pub fn stream_linear_csv(
     out: &std::path::Path,
 ) -> Result<usize> {
     let passage = sc.passage(model.tyres())?;
-    let times = sc.times();
+    let times = sc.grid();
     let mut file = crate::output::StreamFile::create(out)?;
     file.append(crate::provenance::csv_comment().as_bytes())?;
     file.append(crate::history::csv_header(&STUDY_COLUMNS).as_bytes())?;
@@ -122,7 +122,7 @@ pub fn stream_linear_csv(
     let mut rows = 0;
     // 4096 samples a block: 0.5 MB of state, written in one go.
     model
-        .response_blocks(&passage, &times, false, 4096, &mut |_, b| {
+        .response_blocks(&passage, times, false, 4096, &mut |_, b| {
             line.clear();
             for (t, q) in b.t.iter().zip(&b.q) {
                 crate::history::push_csv_row(&mut line, *t, q);
@@ -271,7 +271,7 @@ pub fn stream_trolleybus_csv(
     let variant = tb.variant();
     let context = format!("29-body simulation ({})", variant.name());
     let passage = sc.passage(tb.road_tyres())?;
-    let times = sc.times();
+    let times = sc.grid();
     let opts = sc.integrator.for_vehicle();
     let (columns, width) = if names.is_empty() {
         let width = paper_width(tb)?;
@@ -295,9 +295,9 @@ pub fn stream_trolleybus_csv(
         file.append(line.as_bytes()).map_err(StreamError::Cli)
     };
     let summary = if names.is_empty() {
-        tb.simulate_rows(&passage, &times, &opts, &mut sink)
+        tb.simulate_rows(&passage, times, &opts, &mut sink)
     } else {
-        tb.simulate_channel_rows(&passage, &times, &opts, names, &mut sink)
+        tb.simulate_channel_rows(&passage, times, &opts, names, &mut sink)
     };
     let summary = summary.map_err(|e| match e {
         StreamError::Model(e) => CliError::model(context)(e),
@@ -538,7 +538,7 @@ pub fn mbs_file_rows(
     };
     // Without --t-end the end time follows from this model's own tyres.
     let sc = &sc.clone().with_tyres(&road_tyres)?;
-    let times = sc.times();
+    let times = sc.grid();
     if !road_tyres.is_empty() {
         // Radius of each road tyre: the smallest of the model's tyres on it.
         let radii: Vec<f64> = road_tyres
@@ -590,7 +590,7 @@ pub fn mbs_file_rows(
     let nq = model.dof();
     let mut row = Vec::with_capacity(names.len());
     let mut refused: Option<CliError> = None;
-    let run = sys.simulate_into(0.0, &y_start, &times, &opts, |_, s| {
+    let run = sys.simulate_into(0.0, &y_start, times, &opts, |_, s| {
         row.clear();
         row.extend_from_slice(&s.y[..nq]);
         for ch in s.outputs {

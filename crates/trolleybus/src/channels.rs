@@ -628,11 +628,11 @@ pub fn seven_columns(
 ///
 /// # Errors
 /// As [`seven()`], and `sink`'s.
-pub fn seven_rows<E: From<TrolleybusError>>(
+pub fn seven_rows<'t, E: From<TrolleybusError>>(
     model: &linear7::Model,
     layout: &Layout,
     passage: &road::Passage,
-    times: &[f64],
+    times: impl Into<road::Times<'t>>,
     names: &[&str],
     mut sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
 ) -> Result<(), E> {
@@ -948,10 +948,10 @@ impl Trolleybus {
     ///
     /// # Errors
     /// The sink's error; the errors of [`Self::simulate_channels`].
-    pub fn simulate_channel_rows<E: From<TrolleybusError>>(
+    pub fn simulate_channel_rows<'t, E: From<TrolleybusError>>(
         &self,
         passage: &road::Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
         opts: &mbs::ode::Options,
         names: &[&str],
         sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
@@ -966,10 +966,10 @@ impl Trolleybus {
     ///
     /// # Errors
     /// As [`Self::simulate_channel_rows`].
-    pub fn simulate_channel_rows_posed<E: From<TrolleybusError>>(
+    pub fn simulate_channel_rows_posed<'t, E: From<TrolleybusError>>(
         &self,
         passage: &road::Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
         opts: &mbs::ode::Options,
         names: &[&str],
         pose_every: usize,
@@ -1102,7 +1102,7 @@ impl Trolleybus {
             }
             Ok(())
         };
-        crate::run::stream_rows(self, &mut sys, &y0, times, opts, row, sink)
+        crate::run::stream_rows(self, &mut sys, &y0, times.into(), opts, row, sink)
     }
 }
 

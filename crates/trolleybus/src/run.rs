@@ -91,7 +91,7 @@ pub(crate) fn stream_rows<E, R>(
     tb: &Trolleybus,
     sys: &mut System,
     y0: &[f64],
-    times: &[f64],
+    times: road::Times<'_>,
     opts: &Options,
     mut row: R,
     mut sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
@@ -222,10 +222,10 @@ impl Trolleybus {
     /// # Errors
     /// The sink's error; `mbs` errors (a tyre unknown to the passage,
     /// integration failure); [`TrolleybusError::OutsideEnvelope`].
-    pub fn simulate_rows<E: From<TrolleybusError>>(
+    pub fn simulate_rows<'t, E: From<TrolleybusError>>(
         &self,
         passage: &road::Passage,
-        times: &[f64],
+        times: impl Into<road::Times<'t>>,
         opts: &Options,
         sink: impl FnMut(f64, &[f64]) -> Result<(), E>,
     ) -> Result<RunSummary, E> {
@@ -272,7 +272,7 @@ impl Trolleybus {
             }
             Ok(())
         };
-        stream_rows(self, &mut sys, &y0, times, opts, row, sink)
+        stream_rows(self, &mut sys, &y0, times.into(), opts, row, sink)
     }
 
     /// The paper's outputs [`PAPER_OUTPUTS`] at state `y` (time `t`), from static

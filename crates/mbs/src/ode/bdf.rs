@@ -37,8 +37,8 @@
 //! `y(τ) = D_0 + Σ_{j=1..k} D_j Π_{m<j} (τ − t_n + m h)/((m + 1) h)`, and its
 //! derivative. Restarts (initial, breakpoint, event) begin again at order 1.
 
-use super::stepper::{Core, Restart, StepControl, Stepper};
 use super::implicit::{Implicit, NewtonEquation, NewtonPolicy};
+use super::stepper::{Core, Restart, StepControl, Stepper};
 use super::{OdeError, OdeSystem, Options, Stats};
 
 /// Highest order.

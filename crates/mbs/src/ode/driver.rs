@@ -1,10 +1,12 @@
 //! The integration loop shared by all methods: argument checks, output by
 //! dense output, event location, breakpoints.
 
+use road::Times;
+
 use super::bdf::Bdf;
-use super::stepper::{Restart, Stepper, breakpoint_shift};
 use super::dopri5::Dopri5;
 use super::esdirk::Esdirk;
+use super::stepper::{Restart, Stepper, breakpoint_shift};
 use super::{EventAction, EventRecord, Method, OdeError, OdeSystem, Options, Stats, Summary};
 
 /// Relative width of the final event bracket: `|Δt| ≤ EVENT_TOL·max(1,|t|)`.
@@ -17,7 +19,7 @@ pub(crate) fn integrate<S: OdeSystem, F>(
     sys: &mut S,
     t0: f64,
     y0: &[f64],
-    output_times: &[f64],
+    output_times: Times<'_>,
     breakpoints: &[f64],
     opts: &Options,
     sink: &mut F,
@@ -39,7 +41,7 @@ fn check<S: OdeSystem>(
     sys: &S,
     t0: f64,
     y0: &[f64],
-    output_times: &[f64],
+    output_times: Times<'_>,
     breakpoints: &[f64],
     opts: &Options,
 ) -> Result<(), OdeError<S::Error>> {
@@ -84,7 +86,7 @@ fn check<S: OdeSystem>(
         ));
     }
     let mut prev = t0;
-    for (k, &t) in output_times.iter().enumerate() {
+    for (k, t) in output_times.iter().enumerate() {
         if !t.is_finite() || t < prev {
             return bad(format!(
                 "output_times[{k}] = {t}: must be finite, ≥ t0 = {t0} and non-decreasing"
@@ -141,7 +143,7 @@ fn run<S: OdeSystem, M: Stepper, F>(
     mut st: M,
     t0: f64,
     y0: &[f64],
-    output_times: &[f64],
+    output_times: Times<'_>,
     breakpoints: &[f64],
     sink: &mut F,
 ) -> Result<Summary, OdeError<S::Error>>
@@ -151,7 +153,7 @@ where
     let n = y0.len();
     let ne = sys.n_events();
     let mut sol = Summary::default();
-    let Some(&t_end) = output_times.last() else {
+    let Some(t_end) = output_times.last() else {
         return Ok(sol);
     };
     let mut stats = Stats::default();
@@ -175,7 +177,7 @@ where
     };
     st.restart(sys, t0, y0, t_f0, Restart::Initial, &mut stats)?;
     let mut k_out = 0;
-    while k_out < output_times.len() && output_times[k_out] <= t0 {
+    while k_out < output_times.len() && output_times.get(k_out) <= t0 {
         w.y.copy_from_slice(st.y());
         w.dy.copy_from_slice(st.dy());
         emit(sink, sys, t0, &w.y, &w.dy)?;
@@ -196,7 +198,7 @@ where
             w.y.copy_from_slice(st.y());
             w.dy.copy_from_slice(st.dy());
             while k_out < output_times.len() {
-                emit(sink, sys, output_times[k_out], &w.y, &w.dy)?;
+                emit(sink, sys, output_times.get(k_out), &w.y, &w.dy)?;
                 k_out += 1;
             }
             break;
@@ -214,9 +216,9 @@ where
         if ne > 0 {
             sys.events(tb, st.y(), &mut w.g_new);
             if let Some((tr, i, dir)) = locate_earliest(sys, &st, ta, tb, &mut w) {
-                while k_out < output_times.len() && output_times[k_out] <= tr {
-                    st.dense(output_times[k_out], &mut w.y, &mut w.dy);
-                    emit(sink, sys, output_times[k_out], &w.y, &w.dy)?;
+                while k_out < output_times.len() && output_times.get(k_out) <= tr {
+                    st.dense(output_times.get(k_out), &mut w.y, &mut w.dy);
+                    emit(sink, sys, output_times.get(k_out), &w.y, &w.dy)?;
                     k_out += 1;
                 }
                 st.dense(tr, &mut w.y, &mut w.dy);
@@ -242,9 +244,9 @@ where
                 continue;
             }
         }
-        while k_out < output_times.len() && output_times[k_out] <= tb {
-            st.dense(output_times[k_out], &mut w.y, &mut w.dy);
-            emit(sink, sys, output_times[k_out], &w.y, &w.dy)?;
+        while k_out < output_times.len() && output_times.get(k_out) <= tb {
+            st.dense(output_times.get(k_out), &mut w.y, &mut w.dy);
+            emit(sink, sys, output_times.get(k_out), &w.y, &w.dy)?;
             k_out += 1;
         }
         if ne > 0 {

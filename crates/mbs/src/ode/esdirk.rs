@@ -29,8 +29,8 @@
 //! `θ ≥ 0.99` or when `θ^(7−k)/(1−θ)·‖Δ‖` predicts no convergence within 7
 //! iterations.
 
-use super::stepper::{Core, Restart, StepControl, Stepper};
 use super::implicit::{Implicit, NewtonEquation, NewtonPolicy};
+use super::stepper::{Core, Restart, StepControl, Stepper};
 use super::{OdeError, OdeSystem, Options, Stats};
 
 const GAMMA: f64 = 0.25;

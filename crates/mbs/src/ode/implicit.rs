@@ -18,8 +18,8 @@
 //!
 //! Each method supplies its implicit equation as a [`NewtonEquation`].
 
-use super::stepper::{sys_err, wrms};
 use super::lu::NewtonMatrix;
+use super::stepper::{sys_err, wrms};
 use super::{OdeError, OdeSystem, Stats};
 use nalgebra::DMatrix;
 

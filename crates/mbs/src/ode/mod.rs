@@ -138,7 +138,6 @@
 //! ```
 
 mod bdf;
-mod stepper;
 mod dopri5;
 mod driver;
 mod error;
@@ -148,6 +147,7 @@ mod implicit;
 #[doc(hidden)]
 pub mod lu;
 pub mod samples;
+mod stepper;
 
 pub use error::OdeError;
 
@@ -332,6 +332,8 @@ pub struct Stats {
 
 /// Integrates `y' = f(t, y)` from `(t0, y0)` and reports `y` and `y'` at
 /// every `output_times` (sorted non-decreasing, all ≥ `t0`) by dense output.
+/// `output_times`: a slice or a [`road::Times`] grid (a uniform grid's times are
+/// computed as they are reached, never held).
 ///
 /// `breakpoints` (sorted non-decreasing) are times where `f` is
 /// discontinuous in `t`: no step crosses one; those ≤ `t0` or beyond the last
@@ -342,14 +344,15 @@ pub struct Stats {
 /// [`OdeError::InvalidOptions`] for bad options or arguments (wrong `y0`
 /// length, unsorted or non-finite times), [`OdeError::NonFinite`] for a
 /// non-finite `y0` or state, and the integration failures of [`OdeError`].
-pub fn integrate<S: OdeSystem>(
+pub fn integrate<'t, S: OdeSystem>(
     sys: &mut S,
     t0: f64,
     y0: &[f64],
-    output_times: &[f64],
+    output_times: impl Into<road::Times<'t>>,
     breakpoints: &[f64],
     opts: &Options,
 ) -> Result<Solution, OdeError<S::Error>> {
+    let output_times = output_times.into();
     let mut t = Vec::with_capacity(output_times.len());
     let mut y = Vec::with_capacity(output_times.len());
     let mut dy = Vec::with_capacity(output_times.len());
@@ -382,11 +385,11 @@ pub fn integrate<S: OdeSystem>(
 ///
 /// # Errors
 /// As [`integrate`], and [`OdeError::Output`].
-pub fn integrate_with<S: OdeSystem, F>(
+pub fn integrate_with<'t, S: OdeSystem, F>(
     sys: &mut S,
     t0: f64,
     y0: &[f64],
-    output_times: &[f64],
+    output_times: impl Into<road::Times<'t>>,
     breakpoints: &[f64],
     opts: &Options,
     mut sink: F,
@@ -394,7 +397,15 @@ pub fn integrate_with<S: OdeSystem, F>(
 where
     F: FnMut(&mut S, f64, &[f64], &[f64]) -> Result<(), S::Error>,
 {
-    driver::integrate(sys, t0, y0, output_times, breakpoints, opts, &mut sink)
+    driver::integrate(
+        sys,
+        t0,
+        y0,
+        output_times.into(),
+        breakpoints,
+        opts,
+        &mut sink,
+    )
 }
 
 /// Forward-difference Jacobian `∂f/∂y` of `sys` at `(t, y)` into `jac`

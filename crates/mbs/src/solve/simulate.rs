@@ -111,13 +111,14 @@ impl System {
     /// crosses a profile edge.
     ///
     /// Collects every sample of [`System::simulate_into`] in a [`Run`].
-    pub fn simulate(
+    pub fn simulate<'t>(
         &mut self,
         t0: f64,
         y0: &[f64],
-        output_times: &[f64],
+        output_times: impl Into<road::Times<'t>>,
         opts: &Options,
     ) -> Result<Run> {
+        let output_times = output_times.into();
         let n_out = output_times.len();
         let mut t = Vec::with_capacity(n_out);
         let mut y = Vec::with_capacity(n_out);
@@ -154,11 +155,11 @@ impl System {
     /// # Errors
     /// The sink's own error, [`MbsError::NearSingularAngle`], and the
     /// integration and evaluation failures of [`System::simulate`].
-    pub fn simulate_into<E, F>(
+    pub fn simulate_into<'t, E, F>(
         &mut self,
         t0: f64,
         y0: &[f64],
-        output_times: &[f64],
+        output_times: impl Into<road::Times<'t>>,
         opts: &Options,
         mut sink: F,
     ) -> std::result::Result<Summary, E>

@@ -20,7 +20,7 @@ pub fn history(sc: &Scenario, tyres: Vec<road::Tyre>) -> Result<History> {
     let mut h = History::new(&refs);
     let n = p.tyres().len();
     let mut row = vec![0.0; 2 * n];
-    for t in sc.times() {
+    for t in sc.grid().iter() {
         for i in 0..n {
             let e = p.excitation(i, t);
             row[i] = e.h;

@@ -175,7 +175,7 @@ pub fn prepare(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Prepared
     models::check_road(&data, sc, &tb.road_tyres())?;
     crate::checks::memory(sc, crate::checks::STUDY_BYTES_PER_SAMPLE, "the study")?;
     let lin_model = models::linear_model(&params)?;
-    let samples = sc.times().len();
+    let samples = sc.samples();
     let (lin_columns, _) =
         trolleybus::channels::seven_columns(&layout, &crate::cmd::outputs::refs(&lin_names))
             .map_err(CliError::model("linear 7-DOF response"))?;
@@ -194,8 +194,8 @@ pub fn prepare(sc: &Scenario, c: &Common, outputs: &[String]) -> Result<Prepared
         non_names,
         samples,
         pose_every: {
-            let t = sc.times();
-            crate::html::frame_step(t[0], t[t.len() - 1], samples)
+            let t = sc.grid();
+            crate::html::frame_step(t.get(0), t.get(t.len() - 1), samples)
         },
     })
 }
@@ -256,7 +256,9 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
     let passage = sc.passage(lin_model.tyres())?;
     let non_passage = sc.passage(tb.road_tyres())?;
     let events = axle_events(&passage, sc.t_end);
-    let times = sc.times();
+    // The output grid, computed on demand (never held: memory independent of the
+    // record's length).
+    let times = sc.grid();
     let mut pass = study::StudyPass::new(sc, &events, samples)?;
     let az = models::comfort_channels(&layout);
     let lin_static: Vec<(String, f64)> = layout
@@ -288,7 +290,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
             "nonlinear",
         )?,
     ];
-    let t_last = times.last().copied().unwrap_or(0.0);
+    let t_last = times.last().unwrap_or(0.0);
     let plotted: Vec<(usize, crate::svg::Reducer, crate::svg::Reducer)> = FIGURES
         .iter()
         .filter_map(|(c, _, _)| {
@@ -298,8 +300,8 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
                 .map(|j| {
                     (
                         j,
-                        crate::svg::Reducer::new(times[0], t_last),
-                        crate::svg::Reducer::new(times[0], t_last),
+                        crate::svg::Reducer::new(times.get(0), t_last),
+                        crate::svg::Reducer::new(times.get(0), t_last),
                     )
                 })
         })
@@ -318,7 +320,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
                 &lin_model,
                 &layout,
                 &passage,
-                &times,
+                times,
                 &crate::cmd::outputs::refs(&lin_names),
                 |t, row| -> std::result::Result<(), models::StreamError> {
                     block.0.push(t);
@@ -362,7 +364,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
             };
             let t0 = Instant::now();
             let extras =
-                crate::html::extras(&tb, &lin_model, &passage, &times, &mut modes, shapes?)?;
+                crate::html::extras(&tb, &lin_model, &passage, times, &mut modes, shapes?)?;
             Ok((modes, extras, t0.elapsed().as_secs_f64()))
         });
         let t0 = Instant::now();
@@ -372,7 +374,7 @@ pub fn run_prepared(sc: &Scenario, prep: Prepared, sink: &mut RowSink<'_>) -> Re
         let non_res = tb
             .simulate_channel_rows_posed(
                 &non_passage,
-                &times,
+                times,
                 &opts,
                 &crate::cmd::outputs::refs(&non_names),
                 pose_every,
@@ -606,12 +608,8 @@ pub fn run(sc: &Scenario, c: &Common, a: &StudyArgs) -> Result<String> {
         Ok((stage, bodies, pose_body))
     })?;
     // report.html's data, gathered as the rows come (bounded: crate::html).
-    let times = sc.times();
-    let (t0, t1) = (
-        times.first().copied().unwrap_or(0.0),
-        times.last().copied().unwrap_or(0.0),
-    );
-    drop(times);
+    let times = sc.grid();
+    let (t0, t1) = (times.first().unwrap_or(0.0), times.last().unwrap_or(0.0));
     let mut page = crate::html::PageRecorder::new(
         csvs.iter()
             .map(|f| {

@@ -170,8 +170,8 @@ pub use scene::*;
 
 /// The display frames of a run with output times `t`: every
 /// [`frame_step`]-th row (indices into the run's rows).
-pub fn frame_indices(t: &[f64]) -> Vec<usize> {
-    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
+pub fn frame_indices(t: road::Times<'_>) -> Vec<usize> {
+    let (Some(t0), Some(t1)) = (t.first(), t.last()) else {
         return Vec::new();
     };
     (0..t.len()).step_by(frame_step(t0, t1, t.len())).collect()
@@ -426,7 +426,7 @@ fn extras_for(c: &crate::cli::Common, _report: &Value, t: &[f64]) -> Result<Extr
         pairs: Vec::new(),
     };
     let shapes = body_modes_on_seven(&tb)?;
-    extras(&tb, &lin, &passage, t, &mut modes, shapes)
+    extras(&tb, &lin, &passage, t.into(), &mut modes, shapes)
 }
 
 #[cfg(test)]
@@ -556,7 +556,7 @@ mod tests {
         );
         // Frames: every 16th row (⌈30 001 / 2000⌉ > the 10 rows of 1/FRAME_RATE).
         let ft = d.motion["t"].as_array().unwrap();
-        assert_eq!(ft.len(), frame_indices(&a.t).len());
+        assert_eq!(ft.len(), frame_indices((&a.t).into()).len());
         assert_eq!(ft.len(), (n - 1) / 16 + 1);
         // At most MAX_FRAMES frames whatever the length, FRAME_RATE per second.
         for rows in [11, 9_001, 600_001, 12_000_001] {

@@ -567,11 +567,11 @@ pub fn extras(
     tb: &trolleybus::Trolleybus,
     lin: &linear7::Model,
     passage: &road::Passage,
-    t: &[f64],
+    t: road::Times<'_>,
     modes: &mut study::Modes,
     body: Vec<SevenShape>,
 ) -> Result<Extras> {
-    let frames: Vec<f64> = frame_indices(t).iter().map(|&i| t[i]).collect();
+    let frames: Vec<f64> = frame_indices(t).iter().map(|&i| t.get(i)).collect();
     let speed = passage.motion().state(0.0).1;
     // The FRFs (a linearisation and 400 complex solves) beside the scene.
     let (scene, frf) = rayon::join(|| scene(tb, passage, &frames), || frf_plots(tb, lin, speed));
