@@ -588,14 +588,22 @@ impl VehicleData {
                 }
             }
             let j = b.inertia_tensor();
-            // Positive semi-definite within round-off of the largest moment.
+            // Positive semi-definite within round-off of the largest moment
+            // (faer's symmetric eigenvalues, ascending; the entries are finite
+            // here, so a failed iteration is reported rather than expected).
             let scale = j.abs().max().max(1.0);
-            if j.symmetric_eigenvalues().min() < -1e-12 * scale {
-                return Err(TrolleybusError::OutOfRange {
-                    field: format!("{field}.dxy"),
-                    value: b.dxy,
-                    reason: "the inertia tensor is not positive semi-definite".to_string(),
-                });
+            let not_psd = |reason: &str| TrolleybusError::OutOfRange {
+                field: format!("{field}.dxy"),
+                value: b.dxy,
+                reason: format!("the inertia tensor {reason}"),
+            };
+            let smallest = faer::Mat::<f64>::from_fn(3, 3, |r, c| j[(r, c)])
+                .self_adjoint_eigenvalues(faer::Side::Lower)
+                .map_err(|_| not_psd("has eigenvalues that did not converge"))?
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            if smallest < -1e-12 * scale {
+                return Err(not_psd("is not positive semi-definite"));
             }
         }
         let total = self.total_mass();
@@ -846,6 +854,47 @@ mod tests {
         match VehicleData::skoda_21tr() {
             Ok(v) => v,
             Err(e) => panic!("embedded data invalid: {e}"),
+        }
+    }
+
+    #[test]
+    fn the_dxy_coupling_is_limited_by_the_closed_form_semi_definiteness_bound() {
+        // The tensor [[ix, −dxy, 0], [−dxy, iy, 0], [0, 0, iz]] has the
+        // eigenvalues iz and (ix+iy)/2 ± √(((ix−iy)/2)² + dxy²): it is positive
+        // semi-definite exactly while dxy² ≤ ix·iy. ±0.1 % around that bound is
+        // far outside the check's 1e-12 round-off slack and the eigenvalue
+        // error (≈ ε·max moment).
+        let base = reference();
+        let (name, b) = base
+            .bodies
+            .iter()
+            .find(|(_, b)| b.inertia.is_some_and(|[ix, iy, _]| ix > 0.0 && iy > 0.0))
+            .expect("a body with an inertia");
+        let [ix, iy, _] = b.inertia.expect("inertia");
+        let bound = (ix * iy).sqrt();
+        for (factor, ok) in [
+            (0.999, true),
+            (-0.999, true),
+            (1.001, false),
+            (-1.001, false),
+        ] {
+            let mut v = base.clone();
+            // Without the uncertainty ranges, whose sampled inertias would
+            // move the bound.
+            v.uncertainty.clear();
+            v.bodies.get_mut(name).expect("body").dxy = factor * bound;
+            match v.validate() {
+                Ok(()) => assert!(ok, "dxy = {factor}·√(ix·iy) accepted"),
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(!ok, "dxy = {factor}·√(ix·iy) rejected: {e}");
+                    assert!(
+                        e.contains(&format!("bodies.{name}.dxy"))
+                            && e.contains("not positive semi-definite"),
+                        "{e}"
+                    );
+                }
+            }
         }
     }
 

@@ -180,46 +180,91 @@ pub fn modes_7(p: &linear7::Params) -> Result<(Vec<f64>, DMatrix<f64>), Trolleyb
 }
 
 /// `K v = ω² M v` for symmetric K and symmetric positive definite M: frequencies
-/// (Hz, ascending, negative ω² reported as negative Hz) and M-orthonormal shapes.
+/// (Hz, ascending, negative ω² reported as negative Hz) and M-orthonormal shapes
+/// (columns, `Vᵀ M V = I`; the sign of each column is arbitrary).
+///
+/// faer: Cholesky `M = L Lᵀ` (lower triangle of M read), the symmetric
+/// eigenproblem of `L⁻¹ K L⁻ᵀ` (by triangular solves, symmetrised), shapes
+/// `L⁻ᵀ u`.
 ///
 /// # Errors
-/// [`TrolleybusError::OutOfRange`] if M is not positive definite.
+/// [`TrolleybusError::OutOfRange`] if M and K are not square of the same size,
+/// if M is not positive definite, or if the eigenvalue iteration does not
+/// converge; for a non-finite entry of M or K, the matrix and the value.
 pub fn generalized_modes(
     m: &DMatrix<f64>,
     k: &DMatrix<f64>,
 ) -> Result<(Vec<f64>, DMatrix<f64>), TrolleybusError> {
+    use faer::{Mat, Side};
     let n = m.nrows();
-    let chol = m
-        .clone()
-        .cholesky()
-        .ok_or_else(|| TrolleybusError::OutOfRange {
+    if m.ncols() != n || k.nrows() != n || k.ncols() != n {
+        return Err(TrolleybusError::OutOfRange {
+            field: "mass and stiffness matrices".to_string(),
+            value: n as f64,
+            reason: format!(
+                "must be square of the same size (M {}×{}, K {}×{})",
+                m.nrows(),
+                m.ncols(),
+                k.nrows(),
+                k.ncols()
+            ),
+        });
+    }
+    // faer's eigensolver passes NaN through rather than failing: check first.
+    for (field, a) in [("mass matrix", m), ("stiffness matrix", k)] {
+        if let Some(&v) = a.iter().find(|v| !v.is_finite()) {
+            return Err(TrolleybusError::OutOfRange {
+                field: field.to_string(),
+                value: v,
+                reason: "has a non-finite entry".to_string(),
+            });
+        }
+    }
+    let llt = Mat::<f64>::from_fn(n, n, |i, j| m[(i, j)])
+        .llt(Side::Lower)
+        .map_err(|_| TrolleybusError::OutOfRange {
             field: "mass matrix".to_string(),
             value: f64::NAN,
             reason: "not positive definite".to_string(),
         })?;
-    let l = chol.l();
-    let linv = l
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| TrolleybusError::OutOfRange {
-            field: "mass matrix".to_string(),
+    let l = llt.L();
+    // X = L⁻¹ K, then A = L⁻¹ Xᵀ = L⁻¹ K L⁻ᵀ (K symmetric).
+    let mut x = Mat::<f64>::from_fn(n, n, |i, j| k[(i, j)]);
+    l.solve_lower_triangular_in_place(x.as_mut());
+    let mut a = x.transpose().to_owned();
+    l.solve_lower_triangular_in_place(a.as_mut());
+    let a = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+    let eig = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| TrolleybusError::OutOfRange {
+            field: "stiffness matrix".to_string(),
             value: f64::NAN,
-            reason: "Cholesky factor singular".to_string(),
+            reason: "the eigenvalues of L⁻¹ K L⁻ᵀ did not converge".to_string(),
         })?;
-    let a = &linv * k * linv.transpose();
-    let a = (&a + a.transpose()) * 0.5;
-    let eig = a.symmetric_eigen();
+    // faer sorts the eigenvalues ascending; the sort keeps that documented
+    // order independent of the library's.
+    let w2 = eig.S().column_vector();
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let mut freqs = Vec::with_capacity(n);
-    let mut shapes = DMatrix::zeros(n, n);
-    for (c, &i) in order.iter().enumerate() {
-        let w2 = eig.eigenvalues[i];
-        freqs.push(w2.signum() * w2.abs().sqrt() / (2.0 * std::f64::consts::PI));
-        let v = linv.transpose() * eig.eigenvectors.column(i);
-        shapes.set_column(c, &v);
-    }
+    order.sort_by(|&i, &j| w2[i].total_cmp(&w2[j]));
+    let mut v = eig.U().to_owned();
+    l.transpose().solve_upper_triangular_in_place(v.as_mut());
+    let freqs = order
+        .iter()
+        .map(|&i| w2[i].signum() * w2[i].abs().sqrt() / (2.0 * std::f64::consts::PI))
+        .collect();
+    let shapes = DMatrix::from_fn(n, n, |r, c| v[(r, order[c])]);
     Ok((freqs, shapes))
+}
+
+/// The Newton step `dq = K⁻¹ r` of the lumped statics by faer's
+/// partial-pivoting LU; `None` for a singular tangent, which shows as a
+/// non-finite step (faer does not report a zero pivot).
+fn newton_step(k: &SMatrix<f64, N7, N7>, r: &SVector<f64, N7>) -> Option<SVector<f64, N7>> {
+    use faer::linalg::solvers::Solve;
+    let lu = faer::Mat::<f64>::from_fn(N7, N7, |i, j| k[(i, j)]).partial_piv_lu();
+    let x = lu.solve(faer::Col::<f64>::from_fn(N7, |i| r[i]));
+    let dq = SVector::<f64, N7>::from_fn(|i, _| x[i]);
+    dq.iter().all(|v| v.is_finite()).then_some(dq)
 }
 
 struct SpringIn {
@@ -347,14 +392,11 @@ pub fn derive(data: &VehicleData) -> Result<Derivation, TrolleybusError> {
         if residual <= STATICS_RTOL * weight {
             break;
         }
-        let dq = k
-            .lu()
-            .solve(&r)
-            .ok_or_else(|| TrolleybusError::Equilibrium {
-                model: "lumped 7-DOF vehicle".to_string(),
-                residual,
-                iterations,
-            })?;
+        let dq = newton_step(&k, &r).ok_or_else(|| TrolleybusError::Equilibrium {
+            model: "lumped 7-DOF vehicle".to_string(),
+            residual,
+            iterations,
+        })?;
         q += dq;
         iterations += 1;
     }
@@ -683,6 +725,133 @@ mod tests {
 
     fn derivation() -> Derivation {
         derive(&VehicleData::skoda_21tr().expect("reference data")).expect("derivation")
+    }
+
+    /// The 2-DOF generalized eigenproblem with a full (non-diagonal) M:
+    /// det(K − λM) = 0 is the quadratic det(M) λ² − (M₁₁K₂₂ + M₂₂K₁₁ − 2M₁₂K₁₂) λ
+    /// + det(K) = 0.
+    #[test]
+    fn generalized_modes_match_the_closed_form_two_dof_roots() {
+        let tau = 2.0 * std::f64::consts::PI;
+        // Positive definite K (both ω² > 0) and an indefinite K (one ω² < 0,
+        // reported as a negative frequency).
+        for kk in [[3.0e4, -1.0e4, 2.0e4], [-1.0e4, 0.5e4, 2.0e4]] {
+            let m = DMatrix::<f64>::from_row_slice(2, 2, &[200.0, 50.0, 50.0, 100.0]);
+            let k = DMatrix::<f64>::from_row_slice(2, 2, &[kk[0], kk[1], kk[1], kk[2]]);
+            let a = m.determinant();
+            let b = -(m[(0, 0)] * k[(1, 1)] + m[(1, 1)] * k[(0, 0)] - 2.0 * m[(0, 1)] * k[(0, 1)]);
+            let c = k.determinant();
+            let d = (b * b - 4.0 * a * c).sqrt();
+            let lam = [(-b - d) / (2.0 * a), (-b + d) / (2.0 * a)];
+            let (f, v) = generalized_modes(&m, &k).expect("modes");
+            for i in 0..2 {
+                let want = lam[i].signum() * lam[i].abs().sqrt() / tau;
+                // Well-conditioned 2×2 (cond(M) ≈ 3.6): the roots to 1e-13
+                // relative, a few hundred ulps for the quadratic's own rounding.
+                assert!(
+                    (f[i] - want).abs() < 1e-13 * want.abs(),
+                    "f[{i}] {} vs {want}",
+                    f[i]
+                );
+                // K v = λ M v and vᵀ M v = 1 to 1e-12 of the scale of K v.
+                let vi = v.column(i);
+                let res = &k * vi - &m * vi * lam[i];
+                assert!(
+                    res.amax() < 1e-12 * (&k * vi).amax().max(1.0),
+                    "residual {res}"
+                );
+                assert!(((vi.transpose() * &m * vi)[(0, 0)] - 1.0).abs() < 1e-13);
+            }
+        }
+    }
+
+    #[test]
+    fn generalized_modes_reject_bad_matrices_with_the_field() {
+        let m = DMatrix::<f64>::identity(2, 2);
+        let k = DMatrix::<f64>::identity(2, 2);
+        let not_pd = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        let e = generalized_modes(&not_pd, &k).unwrap_err().to_string();
+        assert!(
+            e.contains("mass matrix") && e.contains("positive definite"),
+            "{e}"
+        );
+        let e = generalized_modes(&m, &DMatrix::identity(3, 3))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("same size"), "{e}");
+        let nan = DMatrix::from_row_slice(2, 2, &[f64::NAN, 0.0, 0.0, 1.0]);
+        let e = generalized_modes(&m, &nan).unwrap_err().to_string();
+        assert!(e.contains("stiffness matrix") && e.contains("NaN"), "{e}");
+        let e = generalized_modes(&nan, &k).unwrap_err().to_string();
+        assert!(e.contains("mass matrix") && e.contains("NaN"), "{e}");
+    }
+
+    /// The faer route against nalgebra's (the one it replaced: Cholesky,
+    /// `symmetric_eigen` of L⁻¹ K L⁻ᵀ) on the reference vehicle's 7-DOF set.
+    #[test]
+    fn modes_7_agree_with_the_nalgebra_route() {
+        let p = derivation().params;
+        let (f, v) = modes_7(&p).expect("modes");
+        let a = linear7::assemble::assemble(&p);
+        let m = DMatrix::from_fn(N7, N7, |i, j| a.m[i][j]);
+        let k = DMatrix::from_fn(N7, N7, |i, j| a.k[i][j]);
+        let linv = m
+            .clone()
+            .cholesky()
+            .expect("spd")
+            .l()
+            .try_inverse()
+            .expect("inv");
+        let s = &linv * &k * linv.transpose();
+        let eig = ((&s + s.transpose()) * 0.5).symmetric_eigen();
+        let mut order: Vec<usize> = (0..N7).collect();
+        order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+        for (c, &i) in order.iter().enumerate() {
+            let want = eig.eigenvalues[i].sqrt() / (2.0 * std::f64::consts::PI);
+            // Two backward-stable solvers: ω² agree to ≈ ε·ω²_max, relative
+            // ε·(11.3/0.69)² ≈ 6e-14 for the lowest mode (3e-14 in f; 2.3e-14
+            // measured); 1e-12 leaves a factor 30.
+            assert!(
+                (f[c] - want).abs() < 1e-12 * want,
+                "f[{c}] {} vs {want}",
+                f[c]
+            );
+            // Shapes up to sign: errors ≈ ε·ω²_max/gap, the closest pair
+            // (8.46, 8.56 Hz) 1.3 % of ω²_max apart: ≈ 2e-14 (5e-14 measured);
+            // 1e-11 of the shape's size leaves a factor 200 for cond(L).
+            let w = linv.transpose() * eig.eigenvectors.column(i);
+            let sign = if w.dot(&v.column(c)) < 0.0 { -1.0 } else { 1.0 };
+            let diff = (v.column(c) * sign - &w).amax();
+            assert!(diff < 1e-11 * w.amax(), "shape {c}: {diff}");
+        }
+    }
+
+    #[test]
+    fn newton_step_solves_the_tangent_system() {
+        let k = derivation().statics.tangent;
+        let k = SMatrix::<f64, N7, N7>::from_fn(|i, j| k[i][j]);
+        // Manufactured solution: r = K x for a chosen x (m, rad).
+        let x =
+            SVector::<f64, N7>::from_column_slice(&[1e-3, -2e-3, 0.05, 0.01, -0.02, 0.03, 4e-3]);
+        let r = k * x;
+        let dq = newton_step(&k, &r).expect("regular tangent");
+        // LU with partial pivoting: relative error ≲ n·ε·cond(K); cond(K) of
+        // the tangent is ≈ 20 (asserted < 1e4 below, 2-norm by SVD), so
+        // 7·ε·1e4 ≈ 1.6e-11 bounds it (2.8e-16 measured).
+        let cond = {
+            let s = k.svd(false, false).singular_values;
+            s.max() / s.min()
+        };
+        assert!(cond < 1e4, "cond(K) = {cond}");
+        assert!((dq - x).amax() < 2e-11 * x.amax(), "{}", (dq - x).amax());
+        // The old route (nalgebra's LU) gives the same step.
+        let old = k.lu().solve(&r).expect("regular");
+        assert!((dq - old).amax() < 2e-11 * x.amax());
+        // A coordinate without stiffness (zero row and column): singular.
+        let mut sing = k;
+        sing.row_mut(3).fill(0.0);
+        sing.column_mut(3).fill(0.0);
+        assert!(newton_step(&sing, &r).is_none());
     }
 
     #[test]

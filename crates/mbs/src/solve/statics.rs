@@ -1,7 +1,7 @@
 //! Static equilibrium: `Q(q) = τ(q, 0) − C(q, 0) = 0` (gravity and force
 //! elements, q̇ = 0, flat road, tyre forces from the state) by Newton's method
 //! with a central-difference Jacobian. The Newton step is the least-squares
-//! solution by SVD (singular values below 1e-10·σ_max dropped), so
+//! solution by faer's SVD (singular values below 1e-10·σ_max dropped), so
 //! coordinates no element restrains (a free vehicle's longitudinal position,
 //! lateral position and yaw) are left where they are instead of making the
 //! Jacobian singular. Globalisation: the step is limited to
@@ -10,7 +10,7 @@
 //! are at their own equilibrium throughout (damper force zero) and are
 //! reported with the result ([`Equilibrium::z`]).
 
-use nalgebra::{DMatrix, DVector};
+use faer::{Mat, MatRef};
 
 use crate::error::{MbsError, Result};
 use crate::solve::system::{Evaluation, System};
@@ -117,7 +117,7 @@ pub fn static_equilibrium(
     };
     residual(sys, &q, &mut r)?;
     let mut norm = max_abs(&r, &free);
-    let mut jac = DMatrix::<f64>::zeros(n, n);
+    let mut jac = Mat::<f64>::zeros(n, n);
     for it in 0..opts.max_iterations {
         if norm <= tol {
             let z = sys.state_equilibrium(&q)?;
@@ -142,17 +142,15 @@ pub fn static_equilibrium(
                 jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
             }
         }
-        let rhs = DVector::from_iterator(n, r.iter().map(|v| -v));
-        let svd = jac.clone().svd(true, true);
-        let smax = svd.singular_values.max();
-        let dq = svd
-            .solve(&rhs, 1e-10 * smax.max(f64::MIN_POSITIVE))
-            .map_err(|m| MbsError::NoConvergence {
-                what: format!("static equilibrium (SVD: {m})"),
+        let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
+        let (dq, _rank) = truncated_svd_solve(jac.as_ref(), &rhs, SVD_RTOL).ok_or_else(|| {
+            MbsError::NoConvergence {
+                what: "static equilibrium (non-finite Jacobian or its SVD did not converge)".into(),
                 residual: norm,
                 iterations: it,
-            })?;
-        let biggest = dq.amax();
+            }
+        })?;
+        let biggest = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let scale = if biggest > opts.max_step {
             opts.max_step / biggest
         } else {
@@ -198,4 +196,98 @@ pub fn static_equilibrium(
         residual: norm,
         iterations: opts.max_iterations,
     })
+}
+
+/// Singular values of the statics Jacobian below this fraction of the
+/// largest are dropped from the Newton step (see the module docs).
+const SVD_RTOL: f64 = 1e-10;
+
+/// The minimum-norm least-squares solution of `a x = b` by faer's SVD
+/// `a = U Σ Vᵀ`, singular values σ ≤ `rtol`·σ_max (σ_max floored at the
+/// smallest positive f64) dropped: `x = Σ_{σ_i > tol} v_i (u_iᵀ b) / σ_i`,
+/// with the number of kept singular values (the numerical rank).
+/// `None` for a non-finite `a` (faer's SVD would pass NaN through) or an
+/// SVD iteration that does not converge.
+fn truncated_svd_solve(a: MatRef<'_, f64>, b: &[f64], rtol: f64) -> Option<(Vec<f64>, usize)> {
+    if !(0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite())) {
+        return None;
+    }
+    let svd = a.thin_svd().ok()?;
+    let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
+    let smax = (0..s.nrows()).fold(0.0f64, |m, i| m.max(s[i]));
+    let tol = rtol * smax.max(f64::MIN_POSITIVE);
+    let mut x = vec![0.0; a.ncols()];
+    let mut rank = 0;
+    for k in 0..s.nrows() {
+        if s[k] > tol {
+            rank += 1;
+            let c = (0..b.len()).map(|i| u[(i, k)] * b[i]).sum::<f64>() / s[k];
+            for (j, xj) in x.iter_mut().enumerate() {
+                *xj += v[(j, k)] * c;
+            }
+        }
+    }
+    Some((x, rank))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 4×4 Jacobian of known rank 2, `A = P diag(3, 1e-3, 0, 0) Qᵀ` with
+    /// orthogonal P, Q (products of Givens rotations), against its closed-form
+    /// pseudo-inverse solution `x = Q diag(1/3, 1e3, 0, 0) Pᵀ b`, and the same
+    /// with a third singular value 1e-12 (below 1e-10·σ_max: dropped, rank 2)
+    /// and 1e-9 (kept, rank 3).
+    #[test]
+    fn truncated_svd_solve_matches_the_closed_form_pseudo_inverse() {
+        let givens = |n: usize, i: usize, j: usize, t: f64| {
+            let mut g = Mat::<f64>::identity(n, n);
+            g[(i, i)] = t.cos();
+            g[(j, j)] = t.cos();
+            g[(i, j)] = -t.sin();
+            g[(j, i)] = t.sin();
+            g
+        };
+        let p = givens(4, 0, 1, 0.4) * givens(4, 1, 3, -1.1) * givens(4, 2, 3, 0.7);
+        let q = givens(4, 0, 2, 0.9) * givens(4, 1, 2, 0.3) * givens(4, 0, 3, -0.5);
+        let b = [1.0, -2.0, 0.5, 3.0];
+        for (s3, rank) in [(0.0, 2), (1e-12, 2), (1e-9, 3)] {
+            let sig = [3.0, 1e-3, s3, 0.0];
+            let d = Mat::<f64>::from_fn(4, 4, |i, j| if i == j { sig[i] } else { 0.0 });
+            let a = &p * &d * q.transpose();
+            let (x, r) = truncated_svd_solve(a.as_ref(), &b, SVD_RTOL).expect("converges");
+            assert_eq!(r, rank, "σ3 = {s3}");
+            // Closed form with exactly the kept singular values.
+            let ptb: Vec<f64> = (0..4)
+                .map(|k| (0..4).map(|i| p[(i, k)] * b[i]).sum())
+                .collect();
+            let want: Vec<f64> = (0..4)
+                .map(|j| (0..rank).map(|k| q[(j, k)] * ptb[k] / sig[k]).sum::<f64>())
+                .collect();
+            let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for j in 0..4 {
+                // Rounding A's entries (≈ n·ε·σ_max each) and the
+                // backward-stable SVD perturb the kept σ_min by that much:
+                // relative error ≈ 4·ε·σ_max/σ_min kept = 4·ε·3e3 ≈ 3e-12 for
+                // rank 2 and 4·ε·3e9 ≈ 3e-6 for rank 3 (measured 8e-14 and
+                // 3.5e-6); 3e-11 and 3e-5 are ten times those.
+                let rtol = if rank == 2 { 3e-11 } else { 3e-5 };
+                assert!(
+                    (x[j] - want[j]).abs() <= rtol * scale,
+                    "σ3 = {s3}, x[{j}] = {} vs {}",
+                    x[j],
+                    want[j]
+                );
+            }
+        }
+    }
+
+    /// A non-finite Jacobian is reported (`None`), not turned into a step.
+    #[test]
+    fn truncated_svd_solve_reports_a_non_finite_jacobian() {
+        let a = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { f64::NAN } else { 0.0 });
+        let x = truncated_svd_solve(a.as_ref(), &[1.0, 1.0], SVD_RTOL);
+        assert!(x.is_none());
+    }
 }
