@@ -87,7 +87,10 @@ fn modes(b: divan::Bencher) {
 fn scene(b: divan::Bencher) {
     let tb = vehicle();
     let t = &histories()[1].t;
-    let frames: Vec<f64> = tbus::html::frame_indices(t.into()).iter().map(|&i| t[i]).collect();
+    let frames: Vec<f64> = tbus::html::frame_indices(t.into())
+        .iter()
+        .map(|&i| t[i])
+        .collect();
     let sc = tbus::scenario::from_common(&default_common()).expect("scenario");
     let passage = sc.passage(tb.road_tyres()).expect("passage");
     b.bench(|| tbus::html::scene(tb, &passage, &frames).expect("scene"));
