@@ -29,13 +29,28 @@ pub fn csv_header<S: AsRef<str>>(names: &[S]) -> String {
     s
 }
 
-/// Appends one CSV line `t,<row>` (shortest round-trip representation).
+/// Appends one CSV line `t,<row>`, each value by [`push_f64`].
 pub fn push_csv_row(s: &mut String, t: f64, row: &[f64]) {
-    let _ = write!(s, "{t}");
+    push_f64(s, t);
     for x in row {
-        let _ = write!(s, ",{x}");
+        s.push(',');
+        push_f64(s, *x);
     }
     s.push('\n');
+}
+
+/// Appends `x` in the shortest form that reads back to the same bits: positional
+/// (`0.0123`) for 0 and 1e-5 ≤ |x| < 1e16, scientific (`8.24e-79`) otherwise.
+/// Rust's positional form never switches to an exponent, so a decayed motion of
+/// 1e-78 m would take 95 characters (a 200 s linear run's CSV was 84 MB against
+/// 3.6 MB for 20 s); `NaN` and `inf` as `Display` writes them.
+pub fn push_f64(s: &mut String, x: f64) {
+    let a = x.abs();
+    let _ = if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
+        write!(s, "{x}")
+    } else {
+        write!(s, "{x:e}")
+    };
 }
 
 /// The value columns of a model history, in CSV order after `t`.
@@ -263,6 +278,28 @@ impl History {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn values_read_back_to_the_same_bits_in_few_characters() {
+        let mut vals = vec![0.0, -0.0, 1.0, -2.5, 1e-5, 9.99e-6, 1e16, 9.99e15, 0.1 + 0.2];
+        let mut x = 1.2345678901234567e-300;
+        while x < 1e300 {
+            vals.extend([x, -x, x * 0.7]);
+            x *= 13.7;
+        }
+        for v in vals {
+            let mut s = String::new();
+            push_f64(&mut s, v);
+            let back: f64 = s.parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{v} written as {s}");
+            // 17 significant digits, a sign, a point and an exponent at most.
+            assert!(s.len() <= 24, "{v} written as {s} ({} chars)", s.len());
+        }
+        let mut s = String::new();
+        push_f64(&mut s, f64::NAN);
+        assert_eq!(s, "NaN");
+    }
+
     use super::*;
 
     #[test]
