@@ -281,7 +281,17 @@ mod tests {
 
     #[test]
     fn values_read_back_to_the_same_bits_in_few_characters() {
-        let mut vals = vec![0.0, -0.0, 1.0, -2.5, 1e-5, 9.99e-6, 1e16, 9.99e15, 0.1 + 0.2];
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            1e-5,
+            9.99e-6,
+            1e16,
+            9.99e15,
+            0.1 + 0.2,
+        ];
         let mut x = 1.2345678901234567e-300;
         while x < 1e300 {
             vals.extend([x, -x, x * 0.7]);
