@@ -689,13 +689,7 @@ impl Trolleybus {
         let keep: Vec<usize> = (0..lin.m.nrows())
             .filter(|k| !self.spin_coordinates.contains(k))
             .collect();
-        let sub = |a: &nalgebra::DMatrix<f64>| a.select_rows(&keep).select_columns(&keep);
-        let reduced = mbs::Linearization {
-            q: keep.iter().map(|&k| lin.q[k]).collect(),
-            m: sub(&lin.m),
-            b: sub(&lin.b),
-            k: sub(&lin.k),
-        };
+        let reduced = lin.select(&keep);
         let pos = |c: Option<usize>| c.and_then(|c| keep.iter().position(|&k| k == c));
         let body = [
             pos(self.model.coordinate_index("car_body", 2)),

@@ -33,6 +33,25 @@ pub struct Linearization {
     pub k: DMatrix<f64>,
 }
 
+impl Linearization {
+    /// The linearisation restricted to the coordinates `keep` (indices, in the
+    /// order given): the others held at their operating point, e.g. free spins
+    /// removed before a modal analysis.
+    ///
+    /// # Panics
+    /// If an index is out of range.
+    #[must_use]
+    pub fn select(&self, keep: &[usize]) -> Linearization {
+        let sub = |a: &DMatrix<f64>| a.select_rows(keep).select_columns(keep);
+        Linearization {
+            q: keep.iter().map(|&k| self.q[k]).collect(),
+            m: sub(&self.m),
+            b: sub(&self.b),
+            k: sub(&self.k),
+        }
+    }
+}
+
 /// A linearisation with the element states:
 /// `M δq̈ + B δq̇ + K δq + K_z δz = 0`, `δż = R_q δq + R_v δq̇ + R_z δz`
 /// about (q, q̇ = 0, z).

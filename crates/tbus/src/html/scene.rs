@@ -433,13 +433,7 @@ pub fn body_modes_on_seven(tb: &trolleybus::Trolleybus) -> Result<Vec<SevenShape
         );
     }
     let keep: Vec<usize> = (0..n).filter(|i| !spin.contains(i)).collect();
-    let sub = |a: &nalgebra::DMatrix<f64>| a.select_rows(&keep).select_columns(&keep);
-    let reduced = mbs::Linearization {
-        q: keep.iter().map(|&k| lin.q[k]).collect(),
-        m: sub(&lin.m),
-        b: sub(&lin.b),
-        k: sub(&lin.k),
-    };
+    let reduced = lin.select(&keep);
     let modal = mbs::modal_analysis(&reduced).map_err(err)?;
     let terr = |e: trolleybus::TrolleybusError| CliError::Model {
         context: "29-body mode shapes".into(),
