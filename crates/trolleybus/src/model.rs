@@ -108,9 +108,21 @@ pub struct BodyMode {
     pub dominant: String,
 }
 
+/// Relative margin within which two coordinates' energy parts count as equal when
+/// the mode is named. Symmetric parts of the model share a mode exactly (the four
+/// rear damper rods carry 0.25 each of the modes at 24.92 and 508.25 Hz), and
+/// rounding then separates them by 5e-10 to 6e-10 of the part (measured), so the
+/// largest would be picked by rounding. The smallest genuine difference between
+/// two leading parts in the reference vehicle is 1.3e-5 (its left-right asymmetry,
+/// measured over all 42 modes), two decades above this margin; rounding is three
+/// below it.
+const DOMINANT_TIE: f64 = 1e-6;
+
 /// A mode's kinetic-energy content from its per-coordinate parts under M
 /// (`parts[i]` = v̄_i (M v)_i, reduced coordinates): the shares of the car body's
-/// z, θ, φ (`body`) and the name of the coordinate with the largest part.
+/// z, θ, φ (`body`) and the name of the coordinate with the largest part. Parts
+/// within [`DOMINANT_TIE`] of the largest are a tie, named by the first of them in
+/// coordinate order, so the name does not depend on the eigensolver's rounding.
 fn energy_content(
     parts: &[f64],
     body: [Option<usize>; 3],
@@ -119,8 +131,10 @@ fn energy_content(
 ) -> ([f64; 3], String) {
     let total: f64 = parts.iter().sum();
     let share = |i: Option<usize>| i.map_or(0.0, |i| parts[i] / total);
-    let top = (0..parts.len())
-        .max_by(|&a, &b| parts[a].total_cmp(&parts[b]))
+    let largest = parts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let top = parts
+        .iter()
+        .position(|&p| p >= largest - DOMINANT_TIE * largest.abs())
         .unwrap_or(0);
     (
         [share(body[0]), share(body[1]), share(body[2])],
@@ -776,5 +790,47 @@ impl Trolleybus {
             });
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(n: usize) -> Vec<String> {
+        (0..n).map(|i| format!("c{i}")).collect()
+    }
+
+    #[test]
+    fn parts_equal_to_rounding_are_named_by_the_first_coordinate() {
+        let keep: Vec<usize> = (0..5).collect();
+        let names = names(5);
+        // Four equal parts of 0.25 perturbed by 6e-10 of themselves (the rounding
+        // measured on the trolleybus's rod modes), the largest in every position:
+        // the name is always the first of the four.
+        for bump in 1..5 {
+            let mut parts = vec![1e-9, 0.25, 0.25, 0.25, 0.25];
+            parts[bump] *= 1.0 + 6e-10;
+            let (_, dominant) = energy_content(&parts, [None; 3], &keep, &names);
+            assert_eq!(dominant, "c1", "largest at {bump}");
+        }
+    }
+
+    #[test]
+    fn a_genuine_difference_names_the_largest_part() {
+        let keep: Vec<usize> = (0..3).collect();
+        let names = names(3);
+        // 1.3e-5 apart: the smallest genuine gap between two leading parts in the
+        // reference vehicle's modes.
+        let parts = [0.2150560, 0.2150560 * (1.0 + 1.3e-5), 0.2];
+        let (_, dominant) = energy_content(&parts, [None; 3], &keep, &names);
+        assert_eq!(dominant, "c1");
+        // Body shares are the body coordinates' parts over the total.
+        let (share, _) = energy_content(&[1.0, 3.0, 0.0], [Some(1), None, Some(0)], &keep, &names);
+        assert!(
+            (share[0] - 0.75).abs() < 1e-15
+                && share[1].abs() < 1e-15
+                && (share[2] - 0.25).abs() < 1e-15
+        );
     }
 }

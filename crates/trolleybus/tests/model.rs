@@ -349,3 +349,27 @@ fn accelerations_solve_the_mass_matrix_equation() {
         );
     }
 }
+
+/// The four rear damper rods are identical and placed symmetrically about the
+/// axle's centre, so two overdamped rod modes (about 24.9 and 508 Hz) move all four
+/// with equal kinetic energy: which rod is "dominant" would be decided by the
+/// eigensolver's rounding (the nalgebra and faer routes named different rods).
+/// A tie is named by the first of the rods in the model's coordinate order.
+#[test]
+fn a_mode_shared_equally_by_symmetric_rods_is_named_by_the_first_rod() {
+    let tb = Trolleybus::build(&data(), Variant::Nonlinear).expect("nonlinear");
+    let first_rod = tb
+        .coordinate_names()
+        .iter()
+        .find(|n| n.starts_with("rear_damper_rod_"))
+        .expect("rear damper rods")
+        .clone();
+    let modes = tb.modes().expect("modes");
+    for f in [24.92, 508.25] {
+        let m = modes
+            .iter()
+            .find(|m| (m.frequency - f).abs() < 0.01 * f)
+            .unwrap_or_else(|| panic!("a mode near {f} Hz"));
+        assert_eq!(m.dominant, first_rod, "mode at {:.3} Hz", m.frequency);
+    }
+}
