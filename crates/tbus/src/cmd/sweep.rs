@@ -628,7 +628,10 @@ pub fn run(sc: &Scenario, c: &Common, a: &SweepArgs) -> Result<String> {
                     Ok(m) => {
                         line += ",ok";
                         for x in m {
-                            line += &format!(",{x}");
+                            // The history CSVs' number form: scientific outside
+                            // 1e-5..1e16, where `{}` writes every digit.
+                            line.push(',');
+                            study::history::push_f64(&mut line, x);
                         }
                         line += ",";
                     }
