@@ -81,6 +81,11 @@ fn out_naming_an_input_a_device_or_a_missing_chain_is_refused() {
     let o = tbus(&a, &d);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.join("new/l.csv").is_file());
+    assert!(
+        stderr(&o).contains("created the directory new"),
+        "says so: {}",
+        stderr(&o)
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -247,6 +247,11 @@ fn ensure_parent(path: &Path) -> Result<Option<Temp>> {
         path: dir.to_path_buf(),
         source,
     })?;
+    crate::note(&format!(
+        "tbus: created the directory {} for {} (it is removed again if the run fails)",
+        dir.display(),
+        path.display()
+    ));
     Ok(Some(guard))
 }
 
