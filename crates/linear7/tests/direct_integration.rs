@@ -4,7 +4,7 @@
 //! classical fixed-step RK4 on the first-order system, with the step grid containing
 //! every sample time and every excitation breakpoint (so no step straddles a jump of ḣ).
 
-mod common;
+use crate::common;
 
 use common::{N, integrate, peak};
 use linear7::{Model, samples};

@@ -9,7 +9,7 @@ use linear7::{Model, Output, Params, samples};
 use num_complex::Complex64 as C;
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 
 /// A random but physically sensible, stable parameter set around the reference one,
 /// dampers scaled by up to ×15 (several modes then overdamped: pairs of real roots).

@@ -3,7 +3,7 @@
 //! cosine sum the reference evaluates itself (its own ChaCha8 draw of the frequencies
 //! and phases, checked against the road crate's), and on a long tabulated PCHIP road.
 
-mod common;
+use crate::common;
 
 use common::{N, integrate, integrate_with, peak};
 use linear7::{Model, Response, Route, samples};

@@ -4,7 +4,7 @@
 //! independent RK4 of `common`, and for continuity against the same vehicle with Iy
 //! perturbed by ±ε (simple, separated roots, taken by the paper's analytic residues).
 
-mod common;
+use crate::common;
 
 use common::{N, integrate, peak};
 use linear7::{Linear7Error, Model, Params, residues, roots};
