@@ -108,18 +108,21 @@ fn a_study_two_and_a_half_times_longer_needs_no_more_memory() {
     }
     let dir = common::fresh_dir("memory", "study");
     // From 80 s on every bounded buffer of the study is at its cap (the body's
-    // decay window at 20 s, the page's PSD segment at 8192 samples), so the peak
-    // stays where it is: measured 106.9 MB at 80 s, 105.8 MB at 160 s, 107.6 MB at
-    // 320 s (it was 105.9 → 111.8 MB from 80 to 320 s with the times held, and
-    // 0.63 kB per sample with the records held, 76 MB for the 120 000 more samples
-    // here). 6 MB separates them with room for allocator noise.
+    // decay window at 20 s, the page's PSD segment at 8192 samples), so the heap's
+    // peak stays where it is: heaptrack measured 80.85 MB at 80 s and at 200 s alike.
+    // The resident set is noisier than the heap, because the allocator keeps freed
+    // pages of the worker threads' arenas: it measured 106.9 / 105.8 / 107.6 MB at
+    // 80 / 160 / 320 s on one machine, and 96.5 → 102.9 MB (+6.3 MB) from 80 to 200 s
+    // on a 2-core CI machine, with the same peak heap. Holding the records costs
+    // 0.63 kB per sample, 76 MB for the 120 000 more samples here; 20 MB is three
+    // times the largest spread seen and a quarter of that regression.
     let (short, s1) = peak_rss(&["study", "--t-end", "80", "--out", "short"], &dir);
     let (long, s2) = peak_rss(&["study", "--t-end", "200", "--out", "long"], &dir);
     assert!(s1.success() && s2.success());
     let (short, long) = (short.expect("VmHWM"), long.expect("VmHWM"));
     let growth = long.saturating_sub(short);
     assert!(
-        growth < 6_000_000,
+        growth < 20_000_000,
         "peak memory grew by {:.1} MB from 80 s to 200 s ({:.1} → {:.1} MB)",
         growth as f64 / 1e6,
         short as f64 / 1e6,
