@@ -45,6 +45,7 @@ mod error;
 pub mod frf;
 pub mod lumping;
 pub mod model;
+pub mod modes;
 pub mod run;
 pub mod seven;
 pub mod svg;
@@ -56,8 +57,8 @@ pub use data::{Source, VehicleData};
 pub use elements::{Linearity, Variant};
 pub use error::TrolleybusError;
 pub use model::{
-    BodyMode, ENVELOPE_DISPLACEMENT, ENVELOPE_ROTATION, Equilibrium, Histories, RunSummary,
-    Trolleybus,
+    ENVELOPE_DISPLACEMENT, ENVELOPE_ROTATION, Equilibrium, Histories, RunSummary, Trolleybus,
 };
+pub use modes::BodyMode;
 pub use seven::{Derivation, derive_7dof};
 pub use topology::{JointKind, Topology};
