@@ -103,21 +103,39 @@ impl Kernel {
     /// Builds the channels from residue matrices of P⁻¹: `res[c]` is R_c (row-major,
     /// `res[c][j*7+i]`) at root `lambda[c]` with weight `weight[c]`; `gk`, `gb` per tyre.
     ///
-    /// # Panics
-    /// If there are more than 16 channels (a 7-DOF model has 14 roots).
-    #[must_use]
+    /// # Errors
+    /// [`Linear7Error::BadLayout`] for more than 16 channels (a 7-DOF model has 14
+    /// roots), for `weight` or `res` not one per root, or `gk` and `gb` not one per
+    /// tyre each.
     pub fn new(
         lambda: Vec<C>,
         weight: Vec<f64>,
         res: &[Vec<C>],
         gk: &[[f64; N]],
         gb: &[[f64; N]],
-    ) -> Kernel {
-        assert!(
-            lambda.len() <= LANES,
-            "{} channels, at most {LANES}",
-            lambda.len()
-        );
+    ) -> Result<Kernel, Linear7Error> {
+        let bad = |field: &str, reason: String| {
+            Err(Linear7Error::BadLayout {
+                field: field.into(),
+                reason,
+            })
+        };
+        let n = lambda.len();
+        if n > LANES {
+            return bad("lambda", format!("{n} channels, at most {LANES}"));
+        }
+        if weight.len() != n {
+            return bad("weight", format!("{} weights for {n} roots", weight.len()));
+        }
+        if res.len() != n || res.iter().any(|r| r.len() != N * N) {
+            return bad(
+                "res",
+                format!("one {N}×{N} residue per root ({n}) expected"),
+            );
+        }
+        if gk.len() != gb.len() {
+            return bad("gb", format!("{} rows for {} of gk", gb.len(), gk.len()));
+        }
         let mut phi = Vec::with_capacity(lambda.len());
         let mut psi = Vec::with_capacity(lambda.len());
         let mut rank1 = 0.0f64;
@@ -167,14 +185,14 @@ impl Kernel {
                 }
             }
         }
-        Kernel {
+        Ok(Kernel {
             lambda,
             weight,
             phi,
             beta,
             rank1_residual: rank1,
             maps,
-        }
+        })
     }
 }
 
@@ -1309,4 +1327,55 @@ fn run<const P: usize>(
 fn rep_evals(pcs: &[Vec<(f64, f64, bool)>]) -> usize {
     let quad = pcs.iter().flatten().filter(|p| !p.2).count() * 17;
     quad + pcs.iter().filter(|g| g.iter().any(|p| p.2)).count() * 65
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_kernel_of_the_wrong_shape_is_an_error_naming_the_argument() {
+        let root = C::new(-1.0, 10.0);
+        let res = vec![C::new(0.0, 0.0); N * N];
+        let field = |k: Result<Kernel, Linear7Error>| match k {
+            Err(Linear7Error::BadLayout { field, .. }) => field,
+            other => panic!("expected BadLayout, got {other:?}"),
+        };
+        let (gk, gb) = ([[1.0; N]], [[0.0; N]]);
+        // 17 channels: one more than the time loop's lanes.
+        let many = Kernel::new(
+            vec![root; 17],
+            vec![2.0; 17],
+            &vec![res.clone(); 17],
+            &gk,
+            &gb,
+        );
+        assert_eq!(field(many), "lambda");
+        assert_eq!(
+            field(Kernel::new(
+                vec![root],
+                vec![],
+                std::slice::from_ref(&res),
+                &gk,
+                &gb
+            )),
+            "weight"
+        );
+        assert_eq!(
+            field(Kernel::new(vec![root], vec![2.0], &[], &gk, &gb)),
+            "res"
+        );
+        assert_eq!(
+            field(Kernel::new(
+                vec![root],
+                vec![2.0],
+                std::slice::from_ref(&res),
+                &gk,
+                &[]
+            )),
+            "gb"
+        );
+        // The right shape builds: one channel, one tyre.
+        assert!(Kernel::new(vec![root], vec![2.0], &[res], &gk, &gb).is_ok());
+    }
 }

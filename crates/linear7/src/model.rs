@@ -155,7 +155,7 @@ impl Model {
                 res.push(m);
             }
         }
-        let kernel = Kernel::new(lambda, weight, &res, &matrices.gk, &matrices.gb);
+        let kernel = Kernel::new(lambda, weight, &res, &matrices.gk, &matrices.gb)?;
         let mut shapes = vec![[C::new(0.0, 0.0); N]; quadratics.len()];
         for (c, &r) in owner.iter().enumerate().rev() {
             // For an overdamped pair keep the first (slower) root's shape.
