@@ -15,7 +15,7 @@ pub(super) const MAX_DEPTH: u32 = 40;
 /// not bound the work: where the excitation carries round-off noise above the
 /// tolerance floor on a whole support, every branch would bisect down to
 /// `MAX_DEPTH` (2⁴⁰ pieces). Past this budget (about 0.1–0.3 s of work) pieces are
-/// accepted as they are and counted in [`Response::unconverged`].
+/// accepted as they are and counted in [`Response::unconverged`](super::Response::unconverged).
 pub(super) const MAX_PIECES: usize = 200_000;
 /// Accept a Gauss–Kronrod piece when |K15 − G7| ≤ REL_TOL · ∫|h| over it.
 pub(super) const REL_TOL: f64 = 1e-13;
@@ -80,7 +80,7 @@ pub(super) struct Work<'a, const P: usize> {
     /// Stepping route, per group: the last piece end evaluated (time, value, whether
     /// it is the plain right-continuous value at that time, reusable for the output).
     pub(super) last: Vec<(f64, road::Excitation, bool)>,
-    /// Stepping route, per group: max |h| seen so far, from [`height_scale`] on (m),
+    /// Stepping route, per group: max |h| seen so far, from [`height_scale`](super::height_scale) on (m),
     /// for the tolerance floor.
     pub(super) hmax: Vec<f64>,
     /// Stepping weights, direct-mapped by the exact bits of the piece length.
@@ -340,7 +340,7 @@ impl<const P: usize> Work<'_, P> {
     }
 
     /// The stepping route on [a, b] (inside one smooth piece of group g), with the
-    /// one-sided end values `ea` (τ → a⁺) and `eb` (τ → b⁻); see [`Route::Stepping`].
+    /// one-sided end values `ea` (τ → a⁺) and `eb` (τ → b⁻); see [`Route::Stepping`](super::Route::Stepping).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn step(
         &mut self,
