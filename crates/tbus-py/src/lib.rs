@@ -441,6 +441,25 @@ struct Opts {
     atol: Option<f64>,
 }
 
+/// The integrator record returned beside a 29-body history: method, tolerances,
+/// statistics and the `extra` fields of the run.
+fn integrator_json(
+    (method, rtol, atol): (impl std::fmt::Debug, f64, f64),
+    stats: serde_json::Value,
+    extra: serde_json::Value,
+) -> String {
+    let mut v = serde_json::json!({
+        "method": format!("{method:?}").to_lowercase(),
+        "rtol": rtol,
+        "atol": atol,
+        "stats": stats,
+    });
+    if let (Some(map), serde_json::Value::Object(more)) = (v.as_object_mut(), extra) {
+        map.extend(more);
+    }
+    v.to_string()
+}
+
 fn method(py: Python<'_>, s: &str) -> PyResult<MethodArg> {
     match s {
         "dopri5" => Ok(MethodArg::Dopri5),
@@ -476,6 +495,35 @@ fn variant(py: Python<'_>, s: &str) -> PyResult<VariantArg> {
 }
 
 impl Opts {
+    /// A run with the integrator named by the caller (`method`, `rtol`, `atol`).
+    fn integrated(
+        py: Python<'_>,
+        (speed, sample_rate, t_end): (f64, f64, Option<f64>),
+        (method, rtol, atol): (&str, f64, Option<f64>),
+    ) -> PyResult<Self> {
+        Ok(Self {
+            speed,
+            sample_rate,
+            t_end,
+            method: self::method(py, method)?,
+            rtol,
+            atol,
+        })
+    }
+
+    /// A run whose integrator is not the caller's to choose (the 7-DOF model and the
+    /// excitation are closed forms): the command line's defaults.
+    fn closed_form(speed: f64, sample_rate: f64, t_end: Option<f64>) -> Self {
+        Self {
+            speed,
+            sample_rate,
+            t_end,
+            method: MethodArg::Dopri5,
+            rtol: 1e-6,
+            atol: None,
+        }
+    }
+
     /// The common options the CLI would parse (vehicle and track given apart).
     fn common(&self, vehicle: Option<PathBuf>) -> Common {
         Common {
@@ -602,14 +650,7 @@ fn linear<'py>(
     let v = or_default_vehicle(py, vehicle)?;
     let t = or_paper_track(py, track)?;
     let p = params.map(|p| p.params.clone());
-    let o = Opts {
-        speed,
-        sample_rate,
-        t_end,
-        method: MethodArg::Dopri5,
-        rtol: 1e-6,
-        atol: None,
-    };
+    let o = Opts::closed_form(speed, sample_rate, t_end);
     let h = run(py, || linear_core(v.get(), t.get(), p.as_ref(), &o))?;
     to_numpy(py, h)
 }
@@ -624,14 +665,7 @@ fn _bench_linear_rust(
     n: usize,
 ) -> PyResult<Vec<f64>> {
     let (v, t): (&Vehicle, &Track) = (&vehicle, &track);
-    let o = Opts {
-        speed: 40.0,
-        sample_rate: 1000.0,
-        t_end: None,
-        method: MethodArg::Dopri5,
-        rtol: 1e-6,
-        atol: None,
-    };
+    let o = Opts::closed_form(40.0, 1000.0, None);
     run(py, || {
         let mut times = Vec::with_capacity(n);
         for _ in 0..n {
@@ -661,14 +695,7 @@ fn mbs<'py>(
     atol: Option<f64>,
 ) -> PyResult<(PyHistory<'py>, String)> {
     let var = models::variant(self::variant(py, variant)?);
-    let o = Opts {
-        speed,
-        sample_rate,
-        t_end,
-        method: self::method(py, method)?,
-        rtol,
-        atol,
-    };
+    let o = Opts::integrated(py, (speed, sample_rate, t_end), (method, rtol, atol))?;
     let v = or_default_vehicle(py, vehicle)?;
     let t = or_paper_track(py, track)?;
     let (h, stats) = run(py, || {
@@ -697,13 +724,12 @@ fn mbs<'py>(
                 })?
                 .to_vec();
         }
-        let stats = serde_json::json!({
-            "method": format!("{:?}", opts.method).to_lowercase(),
-            "rtol": opts.rtol,
-            "atol": opts.atol,
-            "stats": r.stats,
-        });
-        Ok((out, stats.to_string()))
+        let stats = integrator_json(
+            (opts.method, opts.rtol, opts.atol),
+            serde_json::json!(r.stats),
+            serde_json::json!({}),
+        );
+        Ok((out, stats))
     })?;
     Ok((to_numpy(py, h)?, stats))
 }
@@ -724,14 +750,7 @@ fn mbs_model<'py>(
     rtol: f64,
     atol: Option<f64>,
 ) -> PyResult<(PyHistory<'py>, String)> {
-    let o = Opts {
-        speed,
-        sample_rate,
-        t_end,
-        method: self::method(py, method)?,
-        rtol,
-        atol,
-    };
+    let o = Opts::integrated(py, (speed, sample_rate, t_end), (method, rtol, atol))?;
     let t = or_paper_track(py, track)?;
     let (h, stats) = run(py, || {
         // The model's own tyres set the default end time inside `mbs_file_run`.
@@ -741,15 +760,15 @@ fn mbs_model<'py>(
         sc.t_end_default = o.t_end.is_none();
         let (h, r) = models::mbs_file_run(&path, &sc, equilibrium)?;
         let opts = sc.integrator.for_model_file();
-        let stats = serde_json::json!({
-            "method": format!("{:?}", opts.method).to_lowercase(),
-            "rtol": opts.rtol,
-            "atol": opts.atol,
-            "stats": r.stats,
-            "events": r.events,
-            "equilibrium_residual": r.equilibrium_residual,
-        });
-        Ok((h, stats.to_string()))
+        let stats = integrator_json(
+            (opts.method, opts.rtol, opts.atol),
+            serde_json::json!(r.stats),
+            serde_json::json!({
+                "events": r.events,
+                "equilibrium_residual": r.equilibrium_residual,
+            }),
+        );
+        Ok((h, stats))
     })?;
     Ok((to_numpy(py, h)?, stats))
 }
@@ -765,14 +784,7 @@ fn excitation<'py>(
     sample_rate: f64,
     t_end: Option<f64>,
 ) -> PyResult<PyHistory<'py>> {
-    let o = Opts {
-        speed,
-        sample_rate,
-        t_end,
-        method: MethodArg::Dopri5,
-        rtol: 1e-6,
-        atol: None,
-    };
+    let o = Opts::closed_form(speed, sample_rate, t_end);
     let v = or_default_vehicle(py, vehicle)?;
     let t = or_paper_track(py, track)?;
     let h = run(py, || {
@@ -838,14 +850,7 @@ fn study<'py>(
     rtol: f64,
     atol: Option<f64>,
 ) -> PyResult<String> {
-    let o = Opts {
-        speed,
-        sample_rate,
-        t_end,
-        method: self::method(py, method)?,
-        rtol,
-        atol,
-    };
+    let o = Opts::integrated(py, (speed, sample_rate, t_end), (method, rtol, atol))?;
     let v = or_default_vehicle(py, vehicle)?;
     let t = or_paper_track(py, track)?;
     run(py, || {
@@ -1125,14 +1130,7 @@ fn sweep_points(
             ));
         }
     }
-    let o = Opts {
-        speed: 40.0,
-        sample_rate,
-        t_end,
-        method: self::method(py, method)?,
-        rtol,
-        atol,
-    };
+    let o = Opts::integrated(py, (40.0, sample_rate, t_end), (method, rtol, atol))?;
     let v = or_default_vehicle(py, vehicle)?;
     let t = or_paper_track(py, track)?;
     let nan = || vec![f64::NAN; tbus::cmd::sweep::METRIC_COLUMNS.len()];

@@ -69,14 +69,7 @@ fn settings(py: Python<'_>, s: &PySettings) -> PyResult<Settings> {
 }
 
 fn opts(py: Python<'_>, o: &PyOpts) -> PyResult<Opts> {
-    Ok(Opts {
-        speed: o.0,
-        sample_rate: o.1,
-        t_end: o.2,
-        method: super::method(py, &o.3)?,
-        rtol: o.4,
-        atol: o.5,
-    })
+    Opts::integrated(py, (o.0, o.1, o.2), (&o.3, o.4, o.5))
 }
 
 /// The context and plan as `tbus uncertainty` builds them.
