@@ -104,6 +104,23 @@ fn verify() -> Result<(), String> {
             "warnings",
         ]),
     )?;
+    // The links in private items' docs too (the documentation of the next engineer);
+    // then the public documentation with every warning, which is what stays built.
+    step(
+        "3/8 rustdoc (private items' links)",
+        "Fix the links above (`RUSTDOCFLAGS='-D rustdoc::broken_intra_doc_links' cargo doc \
+         --workspace --no-deps --document-private-items`); maths in square brackets goes \
+         in backticks.",
+        cargo()
+            .args([
+                "doc",
+                "--workspace",
+                "--no-deps",
+                "--release",
+                "--document-private-items",
+            ])
+            .env("RUSTDOCFLAGS", "-D rustdoc::broken_intra_doc_links"),
+    )?;
     step(
         "3/8 rustdoc",
         "Fix the documentation warnings above (`RUSTDOCFLAGS=-Dwarnings cargo doc --workspace --no-deps`).",

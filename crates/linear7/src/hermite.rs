@@ -29,7 +29,7 @@
 
 use num_complex::Complex64 as C;
 
-/// Monomial coefficients C[i][m] of the quintic Hermite basis H_i(x) on [0, 1].
+/// Monomial coefficients `C[i][m]` of the quintic Hermite basis H_i(x) on [0, 1].
 const BASIS: [[f64; 6]; 6] = [
     [1.0, 0.0, 0.0, -10.0, 15.0, -6.0],
     [0.0, 1.0, 0.0, -6.0, 8.0, -3.0],

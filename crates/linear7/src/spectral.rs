@@ -152,7 +152,7 @@ impl Spectra {
     }
 }
 
-/// One linear functional of q̂ (and the tyre's own road term): y = c·q̂ − [tyre] h.
+/// One linear functional of q̂ (and the tyre's own road term): y = c·q̂ − `[tyre]` h.
 struct Lin {
     c: [f64; N],
     /// For a tyre element, its tyre (the −h term of its deflection).

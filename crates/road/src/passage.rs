@@ -181,7 +181,7 @@ struct TyreIndex {
     /// Edge and start share a cell so that a lookup touches one cache line, not two.
     cells: Vec<Cell>,
     active: Vec<u32>,
-    /// Uniform bucket grid over [edges[0], edges[m − 1]]: `bucket[b]` is the number of
+    /// Uniform bucket grid over `[edges[0], edges[m − 1]]`: `bucket[b]` is the number of
     /// edges ≤ the lower end of bucket b, so the search for x only looks inside its
     /// bucket (± one, against rounding). Expected O(1) for evenly spread obstacles,
     /// O(log n) in the worst case.

@@ -95,8 +95,8 @@ const LANES: usize = 16;
 
 /// Output maps of the time loop, rows per channel c (zero for padding channels), with
 /// a_k = w_c φ_c λ_c^k: `q[0][c][j]` = Re a_0j and `q[1][c][j]` = −Im a_0j (7 coordinates
-/// and a zero, so the inner loop vectorises), so that q = Σ_c q[0][c]·Re η_c plus
-/// q[1][c]·Im η_c; `all[0][c][7k + j]` = Re a_kj, `all[1][c][7k + j]` = −Im a_kj for
+/// and a zero, so the inner loop vectorises), so that q = Σ_c `q[0][c]`·Re η_c plus
+/// `q[1][c]`·Im η_c; `all[0][c][7k + j]` = Re a_kj, `all[1][c][7k + j]` = −Im a_kj for
 /// k = 0, 1, 2 (21 values and a zero): q and the η-parts of q̇ and q̈ in one pass.
 #[derive(Debug, Clone, PartialEq)]
 struct Maps {
@@ -201,7 +201,7 @@ impl Kernel {
     }
 }
 
-/// Σ_c re[c]·x[c] + im[c]·y[c] over the first P channels (one output map).
+/// Σ_c `re[c]·x[c] + im[c]·y[c]` over the first P channels (one output map).
 #[inline(always)]
 fn map<const P: usize>(
     re: &[[f64; 8]; LANES],
