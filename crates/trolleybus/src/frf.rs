@@ -119,18 +119,7 @@ impl Trolleybus {
         let l = &self.layout;
         let mut sources = Vec::with_capacity(entries.len());
         for (_, q) in &entries {
-            sources.push(match *q {
-                Quantity::TyreForce(i) => ch(format!("tyre.{}", l.tyres[i].name))?,
-                Quantity::SpringTravel(i) | Quantity::SpringForce(i) => {
-                    ch(format!("air_spring.{}", l.springs[i].name))?
-                }
-                Quantity::DamperRate(i) | Quantity::DamperForce(i) => {
-                    ch(format!("damper.{}", l.dampers[i].name))?
-                }
-                Quantity::BumpStop(i) => ch(format!("bump_stop.{}", l.springs[i].name))?,
-                Quantity::ReboundStop(i) => ch(format!("rebound_stop.{}", l.springs[i].name))?,
-                _ => 0,
-            });
+            sources.push(l.mbs_element(*q).map(ch).transpose()?.unwrap_or(0));
         }
         // Point accelerations per unit q̈ at rest: a_z = Σ_k G_k q̈_k (linear
         // in q̈ at q̇ = 0, so unit q̈ on one coordinate gives G_k exactly).

@@ -208,6 +208,29 @@ fn mean(v: &[f64]) -> Option<f64> {
 }
 
 impl Layout {
+    /// The name of the 29-body element (and so of its `mbs` output channel) that
+    /// an element quantity reads: `tyre.<n>`, `air_spring.<n>`, `damper.<n>`,
+    /// `bump_stop.<n>`, `rebound_stop.<n>`; `None` for points, body rotations and
+    /// poses, which come from the kinematics.
+    pub(crate) fn mbs_element(&self, q: Quantity) -> Option<String> {
+        Some(match q {
+            Quantity::TyreForce(i) | Quantity::TyreContact(i) => {
+                format!("tyre.{}", self.tyres[i].name)
+            }
+            Quantity::SpringTravel(i) | Quantity::SpringForce(i) => {
+                format!("air_spring.{}", self.springs[i].name)
+            }
+            Quantity::DamperRate(i) | Quantity::DamperForce(i) => {
+                format!("damper.{}", self.dampers[i].name)
+            }
+            Quantity::BumpStop(i) => format!("bump_stop.{}", self.springs[i].name),
+            Quantity::ReboundStop(i) => format!("rebound_stop.{}", self.springs[i].name),
+            Quantity::PointAz(_) | Quantity::RollAcc | Quantity::PitchAcc | Quantity::Pose(..) => {
+                return None;
+            }
+        })
+    }
+
     /// The layout of a vehicle (runs the 7-DOF derivation for the lumped statics).
     ///
     /// # Errors

@@ -277,24 +277,14 @@ impl Trolleybus {
         let mut sources = Vec::with_capacity(sel.len());
         for (_, q) in &sel {
             let l = &self.layout;
-            sources.push(match *q {
-                Quantity::TyreForce(i) => ch(format!("tyre.{}", l.tyres[i].name))?,
-                Quantity::TyreContact(i) => {
-                    let name = format!("tyre.{}", l.tyres[i].name);
-                    tyre_slots
-                        .iter()
-                        .position(|n| *n == name)
-                        .ok_or_else(|| missing(name))?
-                }
-                Quantity::SpringTravel(i) | Quantity::SpringForce(i) => {
-                    ch(format!("air_spring.{}", l.springs[i].name))?
-                }
-                Quantity::DamperRate(i) | Quantity::DamperForce(i) => {
-                    ch(format!("damper.{}", l.dampers[i].name))?
-                }
-                Quantity::BumpStop(i) => ch(format!("bump_stop.{}", l.springs[i].name))?,
-                Quantity::ReboundStop(i) => ch(format!("rebound_stop.{}", l.springs[i].name))?,
-                _ => 0,
+            sources.push(match (*q, l.mbs_element(*q)) {
+                // The contact flag is the tyre's slot in the contact state.
+                (Quantity::TyreContact(_), Some(name)) => tyre_slots
+                    .iter()
+                    .position(|n| *n == name)
+                    .ok_or_else(|| missing(name))?,
+                (_, Some(name)) => ch(name)?,
+                (_, None) => 0,
             });
         }
         let point_sel: Vec<usize> = sel
