@@ -70,6 +70,26 @@ struct Reduced {
     keep: Vec<usize>,
 }
 
+impl Reduced {
+    /// A mode of this linearisation: its frequency, damped frequency and damping
+    /// ratio as given, its content from the per-coordinate energy parts.
+    fn body_mode(
+        &self,
+        names: &[String],
+        (f, fd, zeta): (f64, f64, f64),
+        parts: &[f64],
+    ) -> BodyMode {
+        let (body_share, dominant) = energy_content(parts, self.body, &self.keep, names);
+        BodyMode {
+            frequency: f,
+            damped_frequency: fd,
+            damping_ratio: zeta,
+            body_share,
+            dominant,
+        }
+    }
+}
+
 impl Trolleybus {
     /// The linearisation about static equilibrium without the free wheel
     /// spins, and the positions of the car body's z, θ, φ in it.
@@ -110,31 +130,27 @@ impl Trolleybus {
     /// # Errors
     /// `mbs` linearisation errors.
     pub fn modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
-        let Reduced {
-            lin: reduced,
-            body,
-            keep,
-        } = self.reduced_linearization()?;
+        let red = self.reduced_linearization()?;
         let names = self.model.coordinate_names();
-        let modal = mbs::modal_analysis(&reduced)?;
-        let mut out = Vec::new();
-        for m in modal.iter().filter(|m| m.frequency >= 1e-3) {
-            let v = &m.shape;
-            // Kinetic-energy share under M of the complex shape: Re(v̄_i (M v)_i) / Re(vᴴ M v).
-            let mv: Vec<nalgebra::Complex<f64>> = (0..v.len())
-                .map(|i| (0..v.len()).map(|j| v[j] * reduced.m[(i, j)]).sum())
-                .collect();
-            let parts: Vec<f64> = (0..v.len()).map(|i| (v[i].conj() * mv[i]).re).collect();
-            let (body_share, dominant) = energy_content(&parts, body, &keep, names);
-            out.push(BodyMode {
-                frequency: m.frequency,
-                damped_frequency: m.damped_frequency,
-                damping_ratio: m.damping_ratio,
-                body_share,
-                dominant,
-            });
-        }
-        Ok(out)
+        let modal = mbs::modal_analysis(&red.lin)?;
+        let m_red = &red.lin.m;
+        Ok(modal
+            .iter()
+            .filter(|m| m.frequency >= 1e-3)
+            .map(|m| {
+                let v = &m.shape;
+                // Kinetic-energy share under M of the complex shape: Re(v̄_i (M v)_i) / Re(vᴴ M v).
+                let mv: Vec<nalgebra::Complex<f64>> = (0..v.len())
+                    .map(|i| (0..v.len()).map(|j| v[j] * m_red[(i, j)]).sum())
+                    .collect();
+                let parts: Vec<f64> = (0..v.len()).map(|i| (v[i].conj() * mv[i]).re).collect();
+                red.body_mode(
+                    names,
+                    (m.frequency, m.damped_frequency, m.damping_ratio),
+                    &parts,
+                )
+            })
+            .collect())
     }
 
     /// Undamped modes `K v = ω² M v` of the same linearisation (B left out),
@@ -145,28 +161,19 @@ impl Trolleybus {
     /// # Errors
     /// `mbs` linearisation errors.
     pub fn undamped_modes(&self) -> Result<Vec<BodyMode>, TrolleybusError> {
-        let Reduced {
-            lin: reduced,
-            body,
-            keep,
-        } = self.reduced_linearization()?;
+        let red = self.reduced_linearization()?;
         let names = self.model.coordinate_names();
-        let (freqs, shapes) = seven::generalized_modes(&reduced.m, &reduced.k)?;
-        let mut out = Vec::new();
-        for (c, f) in freqs.iter().enumerate() {
-            let v = shapes.column(c);
-            let mv = &reduced.m * v;
-            let parts: Vec<f64> = (0..v.len()).map(|i| v[i] * mv[i]).collect();
-            let (body_share, dominant) = energy_content(&parts, body, &keep, names);
-            out.push(BodyMode {
-                frequency: *f,
-                damped_frequency: *f,
-                damping_ratio: 0.0,
-                body_share,
-                dominant,
-            });
-        }
-        Ok(out)
+        let (freqs, shapes) = seven::generalized_modes(&red.lin.m, &red.lin.k)?;
+        Ok(freqs
+            .iter()
+            .enumerate()
+            .map(|(c, &f)| {
+                let v = shapes.column(c);
+                let mv = &red.lin.m * v;
+                let parts: Vec<f64> = (0..v.len()).map(|i| v[i] * mv[i]).collect();
+                red.body_mode(names, (f, f, 0.0), &parts)
+            })
+            .collect())
     }
 }
 
