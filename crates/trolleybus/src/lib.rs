@@ -16,6 +16,10 @@
 //!   derived `linear7::Params` (tangent stiffness at equilibrium, the sheet's
 //!   damper rule), its undamped modes, and the same set rebuilt on `mbs`
 //!   ([`seven::mbs_model`]) for cross-checks.
+//! - [`model`]: the 29-body model assembled on `mbs` ([`Trolleybus`]), its
+//!   variants and static equilibrium; [`run`]: simulation over a passage;
+//!   [`modes`]: damped and undamped modes with their energy content; [`frf`]:
+//!   frequency responses.
 //! - [`svg`]: the kinematic scheme drawn from the tree.
 //! - [`channels`]: named output channels (accelerations of body points, tyre
 //!   forces and contact, suspension travel and element forces) with units, the
