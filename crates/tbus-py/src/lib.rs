@@ -446,18 +446,17 @@ struct Opts {
 fn integrator_json(
     (method, rtol, atol): (impl std::fmt::Debug, f64, f64),
     stats: serde_json::Value,
-    extra: serde_json::Value,
+    extra: &[(&str, serde_json::Value)],
 ) -> String {
-    let mut v = serde_json::json!({
-        "method": format!("{method:?}").to_lowercase(),
-        "rtol": rtol,
-        "atol": atol,
-        "stats": stats,
-    });
-    if let (Some(map), serde_json::Value::Object(more)) = (v.as_object_mut(), extra) {
-        map.extend(more);
+    let mut v = serde_json::Map::new();
+    v.insert("method".into(), format!("{method:?}").to_lowercase().into());
+    v.insert("rtol".into(), rtol.into());
+    v.insert("atol".into(), atol.into());
+    v.insert("stats".into(), stats);
+    for (k, x) in extra {
+        v.insert((*k).into(), x.clone());
     }
-    v.to_string()
+    serde_json::Value::Object(v).to_string()
 }
 
 fn method(py: Python<'_>, s: &str) -> PyResult<MethodArg> {
@@ -727,7 +726,7 @@ fn mbs<'py>(
         let stats = integrator_json(
             (opts.method, opts.rtol, opts.atol),
             serde_json::json!(r.stats),
-            serde_json::json!({}),
+            &[],
         );
         Ok((out, stats))
     })?;
@@ -763,10 +762,13 @@ fn mbs_model<'py>(
         let stats = integrator_json(
             (opts.method, opts.rtol, opts.atol),
             serde_json::json!(r.stats),
-            serde_json::json!({
-                "events": r.events,
-                "equilibrium_residual": r.equilibrium_residual,
-            }),
+            &[
+                ("events", serde_json::json!(r.events)),
+                (
+                    "equilibrium_residual",
+                    serde_json::json!(r.equilibrium_residual),
+                ),
+            ],
         );
         Ok((h, stats))
     })?;
